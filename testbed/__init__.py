@@ -1,0 +1,10 @@
+"""testbed: a MuJoCo testbed for friction compensation in mechatronic drives.
+
+See README.md for the set-up and the scenarios.
+"""
+
+from .parameters import LINEAR_STAGE, ROTARY_AXIS, LUGRE_CANONICAL
+from .friction import CoulombViscous, Stribeck, LuGre, Ripple, FrictionLaw, FrictionSum
+from .plant import Axis, LinearStage, RotaryAxis, Sample
+
+__version__ = "0.1.0"

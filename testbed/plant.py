@@ -1,0 +1,534 @@
+"""Simulated drives: the MJCF model plus friction, motor, encoder and load.
+
+:class:`LinearStage` and :class:`RotaryAxis` are the reference plants of
+``DESIGN.md`` (numbers in :mod:`testbed.parameters`); both are an
+:class:`Axis` underneath.  The MJCF file carries geometry, inertia, the
+actuator and the timestep; the overrides given here are written into the
+model with ``mujoco.MjSpec`` before compiling, and the axis adds what MJCF
+cannot: the friction law (through the passive callback, see
+:mod:`testbed.callbacks`), an external load ``F_ext(t, x, v)``, current
+saturation, encoder quantisation, measurement noise and a velocity estimate.
+
+How friction enters
+-------------------
+The law's linear viscous part ``B`` is written into the joint's ``damping``,
+which MuJoCo integrates implicitly (stable for any ``B h / m``); everything
+else (Coulomb/Stribeck with Karnopp stiction, LuGre bristles, ripple) is
+added to ``qfrc_passive`` by the callback once per physics step, with plain
+float math.  ``friction_force`` reports the total, viscous part included.
+
+Examples
+--------
+>>> import testbed as tb
+>>> axis = tb.LinearStage()
+>>> axis.reset(x=0.0)
+>>> s = axis.step(0.5)          # 0.5 A for one control period (1 ms)
+>>> round(s.t, 6), s.saturated
+(0.001, False)
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from numbers import Integral, Real
+from typing import Callable, NamedTuple
+
+import mujoco
+import numpy as np
+
+from . import parameters as P
+from .callbacks import SUPPORTED_INTEGRATORS, step_with
+from .friction import FrictionLaw, LuGre, Ripple
+
+__all__ = ["Sample", "Snapshot", "Axis", "LinearStage", "RotaryAxis", "mjcf_path"]
+
+
+class Sample(NamedTuple):
+    """What a drive gives its controller once per control period.
+
+    Attributes
+    ----------
+    t : float
+        Time, s.
+    x : float
+        Encoder position, m (rad): quantised, with noise if configured.
+    v : float
+        Velocity estimate from the encoder, m/s (rad/s).
+    current : float
+        Current applied during the period that just ended, A (after
+        saturation).
+    saturated : bool
+        Whether that current was clipped at the limit.
+    """
+
+    t: float
+    x: float
+    v: float
+    current: float
+    saturated: bool
+
+
+class Snapshot(NamedTuple):
+    """Complete state of an :class:`Axis` (see :meth:`Axis.snapshot`)."""
+
+    mj_state: np.ndarray
+    friction_state: tuple
+    io: tuple
+    estimator: tuple
+    rng_state: dict | None
+
+
+def mjcf_path(name: str) -> str:
+    """Path of a shipped MJCF file (``"linear_stage.xml"``, ``"rotary_axis.xml"``)."""
+    path = resources.files("testbed.mjcf").joinpath(name)
+    if not path.is_file():
+        raise FileNotFoundError(f"no MJCF file {name!r} in the testbed package")
+    return str(path)
+
+
+def _positive(name, value, *, allow_none=False, unit=""):
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise TypeError(f"{name} must be a positive number{' or None' if allow_none else ''}, "
+                        f"got {value!r}")
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be finite and > 0{' ' + unit if unit else ''}"
+                         f"{' (or None)' if allow_none else ''}, got {value!r}")
+    return value
+
+
+class Axis:
+    """A single-axis drive simulated by MuJoCo with injected friction.
+
+    Use :class:`LinearStage` or :class:`RotaryAxis`; their defaults are the
+    reference plants.  All quantities are SI; on a rotary axis read metres
+    as radians, newtons as newton-metres and "mass" as inertia (kg m^2).
+
+    Parameters
+    ----------
+    xml : str
+        Path of the MJCF file: one body, one slide or hinge joint, one motor
+        actuator on it.
+    defaults : mapping
+        The reference parameter table (:mod:`testbed.parameters`).
+    kind : {"linear", "rotary"}
+    mass : float, optional
+        Moving mass, kg (rotary: inertia about the axis, kg m^2), > 0.
+    force_constant : float, optional
+        True force constant phi of eq (19), N/A (rotary: N m/A), > 0.  It is
+        the actuator's gear.
+    force_constant_nominal, mass_nominal : float, optional
+        What the controller and identification are told (nameplate values).
+    current_limit : float or None, optional
+        Current limit, A (> 0); ``None``: unlimited.
+    friction : FrictionLaw or None, optional
+        The friction law (``None``: the reference LuGre + ripple).  For a
+        frictionless axis pass ``CoulombViscous(0.0, 0.0)``.
+    load : callable or None, optional
+        External force ``load(t, x, v) -> F_ext`` of eq (1), N, evaluated at
+        every physics step with the true state (it opposes positive motion
+        when positive, like friction).
+    timestep : float, optional
+        Physics step h, s, > 0.
+    control_period : float, optional
+        Control period T, s: a whole multiple of ``timestep``.
+    encoder_resolution : float or None, optional
+        Encoder count, m (rad); ``None``: exact position.
+    velocity_filter : float or None, optional
+        Cut-off frequency of a first-order low-pass on the backward-difference
+        velocity estimate, Hz, below the Nyquist frequency 1/(2T); ``None``:
+        no filter.
+    noise : float or None, optional
+        Standard deviation of Gaussian position-measurement noise added
+        before quantisation, m (rad); ``None`` or 0: none.
+    seed : int or None, optional
+        Seed of the noise generator; the same seed gives the same arrays.
+    stroke : float or None, optional
+        Travel limit: end stops at ``+-stroke`` m (rad); ``None`` removes them.
+    integrator : {"Euler", "implicit", "implicitfast"}, optional
+        MuJoCo integrator (default: the MJCF's, Euler).  RK4 is refused: it
+        calls the passive callback four times per step.
+    """
+
+    def __init__(self, xml: str, defaults, kind: str, *, mass=None, force_constant=None,
+                 force_constant_nominal=None, mass_nominal=None, current_limit="default",
+                 friction: FrictionLaw | None = None, load: Callable | None = None,
+                 timestep=None, control_period=None, encoder_resolution="default",
+                 velocity_filter=None, noise=None, seed=None, stroke="default",
+                 integrator: str | None = None):
+        d0 = defaults
+        self.kind = kind
+        self.mass = _positive("mass", d0["mass"] if mass is None else mass)
+        self.force_constant = _positive(
+            "force_constant", d0["force_constant"] if force_constant is None else force_constant)
+        self.force_constant_nominal = _positive(
+            "force_constant_nominal",
+            d0["force_constant_nominal"] if force_constant_nominal is None
+            else force_constant_nominal)
+        self.mass_nominal = _positive(
+            "mass_nominal", d0["mass_nominal"] if mass_nominal is None else mass_nominal)
+        self.current_limit = _positive(
+            "current_limit", d0["current_limit"] if current_limit == "default" else current_limit,
+            allow_none=True, unit="A")
+        self.timestep = _positive("timestep", d0["timestep"] if timestep is None else timestep,
+                                  unit="s")
+        T = _positive("control_period",
+                      d0["control_period"] if control_period is None else control_period, unit="s")
+        n = round(T / self.timestep)
+        if n < 1 or abs(n * self.timestep - T) > 1e-9 * T:
+            raise ValueError(f"control_period must be a whole multiple of timestep "
+                             f"({self.timestep:g} s), got {T!r} ({T / self.timestep:g} steps)")
+        self.control_period = T
+        self._nstep = n
+        self.encoder_resolution = _positive(
+            "encoder_resolution",
+            d0["encoder_resolution"] if encoder_resolution == "default" else encoder_resolution,
+            allow_none=True)
+        if velocity_filter is not None:
+            velocity_filter = _positive("velocity_filter", velocity_filter, unit="Hz")
+            if velocity_filter >= 0.5 / T:
+                raise ValueError(f"velocity_filter must be below the Nyquist frequency "
+                                 f"{0.5 / T:g} Hz, got {velocity_filter!r}")
+        self.velocity_filter = velocity_filter
+        if noise is not None and noise != 0:
+            noise = _positive("noise", noise, allow_none=True)
+        else:
+            noise = None
+        self.noise = noise
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, Integral)
+                                 or seed < 0):
+            raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
+        self.seed = seed
+        self.stroke = _positive("stroke", d0["stroke"] if stroke == "default" else stroke,
+                                allow_none=True)
+        if friction is None:
+            friction = self.reference_friction()
+        if not isinstance(friction, FrictionLaw):
+            raise TypeError(f"friction must be a testbed.friction law or None, got {friction!r}")
+        self.friction = friction
+        if load is not None and not callable(load):
+            raise TypeError(f"load must be a callable (t, x, v) -> F_ext or None, got {load!r}")
+        self.load = load
+        self._build_model(xml, integrator)
+        self._closed = False
+        self._broken = None
+        self._rng = np.random.default_rng(seed) if noise else None
+        self._build_callback()
+        self.reset()
+
+    # ---------------------------------------------------------------- model
+
+    @classmethod
+    def reference_friction(cls) -> FrictionLaw:
+        """The reference plant's friction law (LuGre + ripple/cogging)."""
+        raise NotImplementedError
+
+    def _build_model(self, xml, integrator):
+        spec = mujoco.MjSpec.from_file(xml)
+        if len(spec.joints) != 1 or len(spec.actuators) != 1:
+            raise ValueError(f"{xml}: an axis model needs exactly one joint and one actuator")
+        joint, act = spec.joints[0], spec.actuators[0]
+        body = joint.parent
+        if self.kind == "linear":
+            body.mass = self.mass
+        else:
+            inertia = np.array(body.inertia, dtype=float)
+            inertia[2] = self.mass
+            inertia[:2] = max(inertia[0], 0.5 * self.mass)   # keep it a valid inertia
+            body.inertia = inertia
+        joint.damping = [self.friction.viscous, 0.0, 0.0]
+        joint.armature = 0.0
+        if self.stroke is None:
+            joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        else:
+            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            joint.range = [-self.stroke, self.stroke]
+        act.gear[0] = self.force_constant
+        if self.current_limit is None:
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        else:
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.ctrlrange = [-self.current_limit, self.current_limit]
+        spec.option.timestep = self.timestep
+        if integrator is not None:
+            names = {"euler": mujoco.mjtIntegrator.mjINT_EULER,
+                     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                     "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+            if not isinstance(integrator, str) or integrator.lower() not in names:
+                raise ValueError(f"integrator must be one of 'Euler', 'implicit', "
+                                 f"'implicitfast', got {integrator!r}")
+            spec.option.integrator = names[integrator.lower()]
+        self.model = spec.compile()
+        self._check_integrator()
+        self.data = mujoco.MjData(self.model)
+        self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self._state_size = mujoco.mj_stateSize(self.model, self._state_spec)
+
+    def _check_integrator(self):
+        if int(self.model.opt.integrator) not in SUPPORTED_INTEGRATORS:
+            name = mujoco.mjtIntegrator(self.model.opt.integrator).name
+            raise ValueError(
+                f"integrator {name} is not supported: the friction state must advance once per "
+                "physics step, and RK4 calls the passive callback four times per step; use "
+                "Euler, implicit or implicitfast (with a smaller timestep if needed)")
+
+    def _build_callback(self):
+        """Compile the friction law into the passive callback (the hot path)."""
+        kern = self.friction.kernel(self.timestep, self.mass, include_viscous=False)
+        self._kernel = kern
+        fn = kern.fn
+        model = self.model
+        qpos = memoryview(self.data.qpos)
+        qvel = memoryview(self.data.qvel)
+        qfrc = memoryview(self.data.qfrc_passive)
+        # io: [motor force phi*i, friction of the last step (B excluded),
+        #      velocity at the last step, external load of the last step]
+        io = [0.0, 0.0, 0.0, 0.0]
+        self._io = io
+        chain = [None]
+        self._chain = chain
+        load = self.load
+        data = self.data
+        if load is None:
+            def callback(m, d):
+                if m is not model:
+                    prev = chain[0]
+                    if prev is not None:
+                        prev(m, d)
+                    return
+                x = qpos[0]
+                v = qvel[0]
+                f = fn(x, v, io[0])
+                io[1] = f
+                io[2] = v
+                qfrc[0] -= f
+        else:
+            def callback(m, d):
+                if m is not model:
+                    prev = chain[0]
+                    if prev is not None:
+                        prev(m, d)
+                    return
+                x = qpos[0]
+                v = qvel[0]
+                fe = float(load(data.time, x, v))
+                f = fn(x, v, io[0] - fe)
+                io[1] = f
+                io[2] = v
+                io[3] = fe
+                qfrc[0] -= f + fe
+        self._callback = callback
+        self._ctrl = memoryview(self.data.ctrl)
+        self._qpos = qpos
+        self._qvel = qvel
+
+    # ---------------------------------------------------------------- state
+
+    def reset(self, x: float = 0.0, v: float = 0.0) -> Sample:
+        """Put the axis at position ``x`` (m) with velocity ``v`` (m/s), t = 0.
+
+        The friction state is zeroed, the velocity estimate starts at 0 and
+        the encoder history at the measured ``x``.  Returns the first sample.
+        """
+        for name, val in (("x", x), ("v", v)):
+            if isinstance(val, bool) or not isinstance(val, Real) or not math.isfinite(val):
+                raise ValueError(f"{name} must be a finite number, got {val!r}")
+        if self.stroke is not None and abs(x) > self.stroke:
+            raise ValueError(f"x must lie within the stroke [-{self.stroke:g}, {self.stroke:g}], "
+                             f"got {x!r}")
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[0] = x
+        self.data.qvel[0] = v
+        self._kernel.set_state(())
+        self._io[:] = [0.0, 0.0, float(v), 0.0]
+        self._broken = None
+        self._current = 0.0
+        self._saturated = False
+        xm = self._measure(float(x))
+        self._xm_prev = xm
+        self._v_est = 0.0
+        self._t = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        return self.sample()
+
+    def sample(self) -> Sample:
+        """The latest measurement, without stepping."""
+        return Sample(self._t, self._xm_prev, self._v_est, self._current, self._saturated)
+
+    def snapshot(self) -> Snapshot:
+        """Everything needed to continue exactly from here (friction state z included)."""
+        state = np.empty(self._state_size)
+        mujoco.mj_getState(self.model, self.data, state, self._state_spec)
+        return Snapshot(state, self._kernel.get_state(), tuple(self._io),
+                        (self._xm_prev, self._v_est, self._current, self._saturated, self._t),
+                        None if self._rng is None else self._rng.bit_generator.state)
+
+    def restore(self, snap: Snapshot) -> None:
+        """Return to a :meth:`snapshot` (also after an exception in a load function)."""
+        if not isinstance(snap, Snapshot) or snap.mj_state.shape != (self._state_size,):
+            raise TypeError("restore() takes a Snapshot taken from this axis")
+        mujoco.mj_setState(self.model, self.data, snap.mj_state, self._state_spec)
+        self._kernel.set_state(snap.friction_state)
+        self._io[:] = list(snap.io)
+        (self._xm_prev, self._v_est, self._current, self._saturated, self._t) = snap.estimator
+        if self._rng is not None and snap.rng_state is not None:
+            self._rng.bit_generator.state = snap.rng_state
+        self._broken = None
+        mujoco.mj_forward(self.model, self.data)
+
+    # ---------------------------------------------------------------- stepping
+
+    def _measure(self, x: float) -> float:
+        if self._rng is not None:
+            x += self.noise * float(self._rng.standard_normal())
+        res = self.encoder_resolution
+        if res is not None:
+            x = round(x / res) * res
+        return x
+
+    def step(self, current: float) -> Sample:
+        """Hold ``current`` (A) for one control period and return the new sample.
+
+        The current is clipped at ``current_limit``.  Raises ``ValueError`` for
+        a NaN or infinite current.  An exception raised by the load function
+        propagates unchanged; the axis then refuses to step until
+        :meth:`restore` or :meth:`reset`.
+        """
+        i = float(current)
+        if i - i != 0.0:      # NaN or inf, in one comparison
+            raise ValueError(f"current must be finite, got {current!r}")
+        if self._broken is not None:
+            raise RuntimeError(f"the axis was left half-stepped by an exception "
+                               f"({self._broken}); call restore(snapshot) or reset() first")
+        if self._closed:
+            raise RuntimeError("the axis is closed")
+        lim = self.current_limit
+        sat = False
+        if lim is not None and (i > lim or i < -lim):
+            i = lim if i > 0.0 else -lim
+            sat = True
+        self._ctrl[0] = i
+        self._io[0] = self.force_constant * i
+        model = self.model
+        if model.opt.integrator not in SUPPORTED_INTEGRATORS:
+            self._check_integrator()
+        try:
+            step_with(self._callback, self._chain, model, self.data, self._nstep)
+        except BaseException as exc:
+            self._broken = f"{type(exc).__name__}: {exc}"
+            raise
+        xm = self._measure(self._qpos[0])
+        T = self.control_period
+        v_raw = (xm - self._xm_prev) / T
+        if self.velocity_filter is None:
+            v_est = v_raw
+        else:
+            v_est = self._v_est + self._alpha * (v_raw - self._v_est)
+        self._xm_prev = xm
+        self._v_est = v_est
+        self._current = i
+        self._saturated = sat
+        self._t = t = self.data.time
+        return Sample(t, xm, v_est, i, sat)
+
+    @property
+    def _alpha(self):
+        return 1.0 - math.exp(-2.0 * math.pi * self.velocity_filter * self.control_period)
+
+    # ---------------------------------------------------------------- truth
+
+    @property
+    def t(self) -> float:
+        """Simulated time, s."""
+        return self.data.time
+
+    @property
+    def x(self) -> float:
+        """True position, m (rad)."""
+        return self._qpos[0]
+
+    @property
+    def v(self) -> float:
+        """True velocity, m/s (rad/s)."""
+        return self._qvel[0]
+
+    @property
+    def friction_force(self) -> float:
+        """True friction force of the last physics step, N (eq 1 sign), B v included."""
+        return self._io[1] + self.friction.viscous * self._io[2]
+
+    @property
+    def load_force(self) -> float:
+        """External load F_ext of the last physics step, N."""
+        return self._io[3]
+
+    @property
+    def friction_state(self) -> tuple:
+        """Internal friction state (LuGre: the bristle deflection z, m)."""
+        return self._kernel.get_state()
+
+    @property
+    def steps_per_period(self) -> int:
+        """Physics steps per control period."""
+        return self._nstep
+
+    # ---------------------------------------------------------------- lifetime
+
+    def close(self) -> None:
+        """Release the axis: it steps no more.  (No callback stays installed
+        between steps, so nothing else needs undoing.)"""
+        self._closed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self):
+        return (f"{type(self).__name__}(mass={self.mass:g}, force_constant={self.force_constant:g}, "
+                f"current_limit={self.current_limit}, friction={self.friction!r})")
+
+
+class LinearStage(Axis):
+    """The reference linear stage (``parameters.LINEAR_STAGE``): 2.5 kg,
+    12 N/A (nominal 10), 1 A, LuGre + 24 mm pole-pitch ripple, 1 um encoder,
+    +-0.5 m stroke.  Keyword overrides as in :class:`Axis`."""
+
+    def __init__(self, **overrides):
+        super().__init__(mjcf_path("linear_stage.xml"), P.LINEAR_STAGE, "linear", **overrides)
+
+    @classmethod
+    def reference_friction(cls):
+        p = P.LINEAR_STAGE
+        return (LuGre(p["sigma0"], p["sigma1"], p["fc"], p["fs"], p["vs"], p["B"], p["delta"])
+                + Ripple(p["ripple_amplitudes"], p["ripple_pitch"], p["ripple_phases"]))
+
+
+class RotaryAxis(Axis):
+    """The reference rotary axis (``parameters.ROTARY_AXIS``): 5e-4 kg m^2,
+    0.1 N m/A (nominal 0.08), 1 A, LuGre + 12-per-turn cogging, 65536
+    counts/rev, no end stops.  ``inertia`` and ``torque_constant`` (and
+    ``*_nominal``) are accepted as aliases of ``mass`` and ``force_constant``."""
+
+    _ALIASES = {"inertia": "mass", "torque_constant": "force_constant",
+                "inertia_nominal": "mass_nominal",
+                "torque_constant_nominal": "force_constant_nominal"}
+
+    def __init__(self, **overrides):
+        for alias, name in self._ALIASES.items():
+            if alias in overrides:
+                if name in overrides:
+                    raise TypeError(f"give either {alias} or {name}, not both")
+                overrides[name] = overrides.pop(alias)
+        super().__init__(mjcf_path("rotary_axis.xml"), P.ROTARY_AXIS, "rotary", **overrides)
+
+    @classmethod
+    def reference_friction(cls):
+        p = P.ROTARY_AXIS
+        return (LuGre(p["sigma0"], p["sigma1"], p["fc"], p["fs"], p["vs"], p["B"], p["delta"])
+                + Ripple(p["ripple_amplitudes"], p["ripple_pitch"], p["ripple_phases"]))
