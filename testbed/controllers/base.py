@@ -1,0 +1,76 @@
+"""The controller protocol and shared argument checks.
+
+A controller sees only what a drive gives it: the :class:`testbed.Sample`
+``(t, x, v, current, saturated)`` of the last control period (time, encoder
+position, estimated velocity, the current actually applied over the previous
+period and whether it was clipped) and the :class:`testbed.Reference` at
+``sample.t``.  ``update`` returns the commanded motor current (A).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+
+__all__ = ["Controller", "check_positive", "check_nonnegative", "check_finite"]
+
+
+def check_finite(name, value):
+    """Return ``float(value)``; TypeError/ValueError naming ``name`` otherwise."""
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real number, got {value!r}") from None
+    if not math.isfinite(f):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return f
+
+
+def check_positive(name, value, unit=""):
+    """Finite and > 0, else a ValueError naming the parameter and the range."""
+    f = check_finite(name, value)
+    if not f > 0.0:
+        raise ValueError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {value!r}")
+    return f
+
+
+def check_nonnegative(name, value, unit=""):
+    """Finite and >= 0, else a ValueError naming the parameter and the range."""
+    f = check_finite(name, value)
+    if not f >= 0.0:
+        raise ValueError(f"{name} must be >= 0{(' ' + unit) if unit else ''}, got {value!r}")
+    return f
+
+
+class Controller(ABC):
+    """Protocol of every controller.
+
+    Parameters
+    ----------
+    period : float
+        Control period, s (> 0): ``update`` is called once per period.
+    current_limit : float or None, default None
+        If given, A (> 0): the command is clipped to +-current_limit and the
+        controller knows when its command was clipped.
+    """
+
+    def __init__(self, *, period, current_limit=None):
+        self.period = check_positive("period", period, "s")
+        self.current_limit = (None if current_limit is None
+                              else check_positive("current_limit", current_limit, "A"))
+
+    @abstractmethod
+    def reset(self):
+        """Return to the initial state (called by :func:`testbed.simulate` first)."""
+
+    @abstractmethod
+    def update(self, sample, ref) -> float:
+        """Return the current command (A) for the next period.
+
+        Parameters
+        ----------
+        sample : testbed.Sample
+            ``(t, x, v, current, saturated)`` measured at ``sample.t``.
+        ref : testbed.Reference
+            ``(x, v, a, j)`` of the reference at ``sample.t``.
+        """

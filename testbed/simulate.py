@@ -1,0 +1,377 @@
+"""The closed loop: axis + controller + reference -> :class:`Run`.
+
+Each control period ``k`` (``t_k = k * control_period``)::
+
+    ref = reference(sample.t)
+    i = controller.update(sample, ref)
+    sample = axis.step(i)
+
+The controller sees only the sample; the recorder also reads the axis' truth
+(true position, velocity, friction force, mass, force constant), which is the
+simulation's business and never the controller's.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+import warnings
+
+import numpy as np
+
+__all__ = ["simulate", "Run"]
+
+
+class Run:
+    """Recorded closed-loop run (arrays of length n, one entry per control period).
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times t_k, s.
+    x_ref, v_ref : ndarray
+        Reference position (m) and velocity (m/s) at t_k.
+    x, v : ndarray
+        True position (m) and velocity (m/s) at t_k.
+    x_meas, v_est : ndarray
+        Encoder position and velocity estimate the controller saw at t_k.
+    current : ndarray
+        Current applied over [t_k, t_k+1], A (after saturation).
+    command : ndarray
+        Current commanded at t_k, A (before the drive's saturation).
+    saturated : ndarray of bool
+        Whether the drive clipped ``command[k]``.
+    friction : ndarray
+        True friction force of the last physics step of period k, N (N m).
+    parameters : ndarray (n, p) or None
+        Controller estimates after the update at t_k (adaptive controllers).
+    regressor : ndarray (n, p) or None
+        The controller's regressor xi at t_k.
+    e1, e2 : ndarray or None
+        The controller's errors at t_k (m, m/s).
+    lyapunov : ndarray or None
+        V of eq (32) with the run's ideal parameters (adaptive controllers).
+    D_true : ndarray or None
+        True D of eq (25) at t_k, A: ``m_o vd_dot + F_friction / phi``.
+    diverged : str or None
+        Why the run stopped early, or None.
+    """
+
+    _ARRAYS = ("t", "x_ref", "v_ref", "x", "v", "x_meas", "v_est", "current", "command",
+               "saturated", "friction", "parameters", "regressor", "e1", "e2", "vd_dot",
+               "D_true", "lyapunov")
+
+    def __init__(self, **kw):
+        for name in self._ARRAYS:
+            setattr(self, name, kw.pop(name, None))
+        self.settle = kw.pop("settle", 0.0)
+        self.diverged = kw.pop("diverged", None)
+        self.m_o_true = kw.pop("m_o_true", None)
+        self.force_constant = kw.pop("force_constant", None)
+        self.parameter_names = kw.pop("parameter_names", None)
+        self.controller = kw.pop("controller", "")
+        self.wall_time = kw.pop("wall_time", 0.0)
+        if kw:
+            raise TypeError(f"unexpected Run fields {sorted(kw)}")
+
+    def __len__(self):
+        return len(self.t)
+
+    @property
+    def error(self):
+        """True position error ``x_ref - x``, m."""
+        return self.x_ref - self.x
+
+    def _window(self):
+        return self.t >= self.settle
+
+    def ideal_parameters(self):
+        """Least-squares A* of the run (after the settle time, unsaturated samples).
+
+        Returns
+        -------
+        ndarray or None
+            None when the controller is not adaptive.
+        """
+        if self.regressor is None or self.D_true is None:
+            return None
+        from .controllers.backstepping import AdaptiveBackstepping
+        w = self._window() & ~self.saturated
+        if np.count_nonzero(w) < self.regressor.shape[1]:
+            w = ~self.saturated
+        if np.count_nonzero(w) < self.regressor.shape[1]:
+            return None
+        return AdaptiveBackstepping.ideal_parameters(self.regressor[w], self.D_true[w])
+
+    def metrics(self):
+        """Summary figures after the settle time.
+
+        Returns
+        -------
+        dict
+            ``rms_error``, ``max_error`` (m, true position), ``rms_current`` (A),
+            ``max_current`` (A), ``saturated_fraction``, ``parameters_final``,
+            ``parameters_ideal`` (adaptive controllers, else None), ``diverged``.
+        """
+        w = self._window()
+        e = self.error[w]
+        i = self.current[w]
+        out = {
+            "rms_error": float(np.sqrt(np.mean(e ** 2))) if e.size else math.nan,
+            "max_error": float(np.max(np.abs(e))) if e.size else math.nan,
+            "rms_current": float(np.sqrt(np.mean(i ** 2))) if i.size else math.nan,
+            "max_current": float(np.max(np.abs(i))) if i.size else math.nan,
+            "saturated_fraction": float(np.mean(self.saturated[w])) if e.size else math.nan,
+            "parameters_final": None if self.parameters is None else self.parameters[-1].copy(),
+            "parameters_ideal": self.ideal_parameters(),
+            "diverged": self.diverged,
+        }
+        return out
+
+    def save_npz(self, path):
+        """Write the arrays to ``path`` (.npz), atomically (temp file, then rename).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+        """
+        path = os.fspath(path)
+        data = {k: getattr(self, k) for k in self._ARRAYS if getattr(self, k) is not None}
+        data["settle"] = np.float64(self.settle)
+        data["diverged"] = np.str_(self.diverged or "")
+        if self.parameter_names is not None:
+            data["parameter_names"] = np.array(self.parameter_names)
+        d = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(prefix=".run-", suffix=".npz.tmp", dir=d)
+        try:
+            with os.fdopen(fd, "wb") as f:
+                np.savez(f, **data)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    def __repr__(self):
+        return (f"Run(n={len(self)}, duration={self.t[-1] if len(self) else 0.0:.3f} s, "
+                f"controller={self.controller}, diverged={self.diverged!r})")
+
+
+def _check_reference(reference):
+    if not callable(reference):
+        raise TypeError(f"reference must be callable as reference(t) -> Reference(x, v, a, j), "
+                        f"got {type(reference).__name__}")
+    r = reference(0.0)
+    missing = [n for n in ("x", "v", "a") if not hasattr(r, n)]
+    if missing:
+        raise TypeError("reference(t) must return a Reference with derivatives (x, v, a, j); "
+                        f"{type(r).__name__} lacks {missing}")
+
+
+def _initial_sample(axis):
+    """The measurement at the current axis state (before any step)."""
+    sample_fn = getattr(axis, "sample", None)
+    if callable(sample_fn):
+        return sample_fn()
+    try:
+        from .plant import Sample
+    except ImportError:  # the plant module not importable: same fields
+        from collections import namedtuple
+        Sample = namedtuple("Sample", "t x v current saturated")
+    q = getattr(axis, "encoder_resolution", None)
+    x = axis.x if not q else q * math.floor(axis.x / q + 0.5)
+    return Sample(axis.t, x, axis.v, 0.0, False)
+
+
+class _Progress:
+    def __init__(self, total, mode):
+        self.total, self.mode = total, mode
+        self.start = time.perf_counter()
+        self.shown = False
+        self.last = self.start
+
+    def __call__(self, k):
+        now = time.perf_counter()
+        if self.mode is None:
+            if now - self.start < 2.0 or not sys.stderr.isatty():
+                return
+        elif not self.mode:
+            return
+        if self.shown and now - self.last < 0.25:
+            return
+        self.last = now
+        self.shown = True
+        frac = k / self.total
+        bar = "#" * int(30 * frac)
+        sys.stderr.write(f"\rsimulate [{bar:<30}] {100 * frac:5.1f}%  {now - self.start:6.1f} s")
+        sys.stderr.flush()
+
+    def close(self):
+        if self.shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None,
+             max_error=1.0):
+    """Run the closed loop for ``duration`` seconds.
+
+    Parameters
+    ----------
+    axis : testbed.LinearStage or testbed.RotaryAxis
+        The plant, in the state the run starts from (call ``axis.reset`` first).
+    controller : object
+        With ``reset()`` and ``update(sample, ref) -> current`` (A).
+    reference : callable
+        ``reference(t) -> Reference(x, v, a, j)`` (m, m/s, m/s^2, m/s^3).
+    duration : float
+        Simulated time, s (> 0); ``round(duration / control_period)`` periods.
+    settle : float, default 0.0
+        Start of the metrics window, s (0 <= settle < duration).
+    progress : bool or None, default None
+        Progress bar on stderr.  None: only when the run has taken more than
+        2 s of wall time and stderr is a terminal.
+    max_error : float or None, default 1.0
+        Divergence limit on the true error ``|x - x_ref|``, m (rad); None: no
+        limit.  The run also stops on a non-finite current or state and when
+        the position reaches the axis' stroke (end stops).
+
+    Returns
+    -------
+    Run
+        Recorded arrays; on divergence truncated at the last good period, with
+        ``run.diverged`` giving the reason (a RuntimeWarning is issued too).
+
+    Examples
+    --------
+    >>> import testbed as tb                                  # doctest: +SKIP
+    >>> axis = tb.LinearStage(); axis.reset()                 # doctest: +SKIP
+    >>> c = tb.PID.design(2.5, 10.0, 4.0, crossover_hz=20, period=1e-3)  # doctest: +SKIP
+    >>> run = tb.simulate(axis, c, tb.Sine(0.4, 0.8, 0.785), 5.0)       # doctest: +SKIP
+    """
+    for name in ("reset", "update"):
+        if not callable(getattr(controller, name, None)):
+            raise TypeError(f"controller must have {name}(); got {type(controller).__name__}")
+    _check_reference(reference)
+    try:
+        duration = float(duration)
+        settle = float(settle)
+    except (TypeError, ValueError):
+        raise TypeError(f"duration and settle must be numbers, got {duration!r}, {settle!r}") \
+            from None
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"duration must be finite and > 0 s, got {duration!r}")
+    if not (math.isfinite(settle) and 0.0 <= settle < duration):
+        raise ValueError(f"settle must satisfy 0 <= settle < duration ({duration} s), "
+                         f"got {settle!r}")
+    if max_error is not None and not (max_error > 0.0):
+        raise ValueError(f"max_error must be > 0 m or None, got {max_error!r}")
+    h = float(axis.control_period)
+    n = int(round(duration / h))
+    stroke = getattr(axis, "stroke", None)
+
+    controller.reset()
+    sample = _initial_sample(axis)
+
+    has_par = hasattr(controller, "parameters")
+    p = len(np.atleast_1d(controller.parameters)) if has_par else 0
+    has_xi = has_par and hasattr(controller, "regressor") and hasattr(controller, "vd_dot")
+    has_err = hasattr(controller, "e1") and hasattr(controller, "e2")
+
+    t = np.empty(n)
+    x_ref = np.empty(n)
+    v_ref = np.empty(n)
+    x = np.empty(n)
+    v = np.empty(n)
+    x_meas = np.empty(n)
+    v_est = np.empty(n)
+    cur = np.empty(n)
+    cmd = np.empty(n)
+    sat = np.zeros(n, dtype=bool)
+    fr = np.empty(n)
+    par = np.empty((n, p)) if has_par else None
+    xi = np.empty((n, p)) if has_xi else None
+    vdd = np.empty(n) if has_xi else None
+    e1 = np.empty(n) if has_err else None
+    e2 = np.empty(n) if has_err else None
+
+    prog = _Progress(n, progress)
+    wall0 = time.perf_counter()
+    diverged = None
+    k = 0
+    try:
+        for k in range(n):
+            ref = reference(sample.t)
+            xt = axis.x
+            t[k] = sample.t
+            x_ref[k] = ref.x
+            v_ref[k] = ref.v
+            x[k] = xt
+            v[k] = axis.v
+            x_meas[k] = sample.x
+            v_est[k] = sample.v
+            i = controller.update(sample, ref)
+            cmd[k] = i
+            if has_par:
+                par[k] = controller.parameters
+                if has_xi:
+                    xi[k] = controller.regressor
+                    vdd[k] = controller.vd_dot
+            if has_err:
+                e1[k] = controller.e1
+                e2[k] = controller.e2
+            if not math.isfinite(i):
+                diverged = f"non-finite current command {i!r} at t = {sample.t:.6g} s"
+                break
+            err = abs(ref.x - xt)
+            if max_error is not None and err > max_error:
+                diverged = (f"tracking error |x - x_ref| = {err:.4g} exceeds max_error = "
+                            f"{max_error:g} at t = {sample.t:.6g} s")
+                break
+            sample = axis.step(i)
+            cur[k] = sample.current
+            sat[k] = sample.saturated
+            fr[k] = axis.friction_force
+            xn = axis.x
+            if not (math.isfinite(xn) and math.isfinite(axis.v)):
+                diverged = f"non-finite state at t = {sample.t:.6g} s"
+                k += 1
+                break
+            if stroke is not None and abs(xn) >= stroke:
+                diverged = (f"position {xn:.6g} reached the stroke limit +-{stroke:g} "
+                            f"at t = {sample.t:.6g} s")
+                k += 1
+                break
+            if (k & 1023) == 0:
+                prog(k)
+        else:
+            k = n
+    finally:
+        prog.close()
+    m = k
+    if diverged is not None:
+        warnings.warn(f"simulate: run diverged, stopped: {diverged}", RuntimeWarning,
+                      stacklevel=2)
+
+    def cut(a):
+        return None if a is None else a[:m]
+
+    m_o = float(axis.mass) / float(axis.force_constant)
+    run = Run(t=cut(t), x_ref=cut(x_ref), v_ref=cut(v_ref), x=cut(x), v=cut(v),
+              x_meas=cut(x_meas), v_est=cut(v_est), current=cut(cur), command=cut(cmd),
+              saturated=cut(sat), friction=cut(fr), parameters=cut(par), regressor=cut(xi),
+              e1=cut(e1), e2=cut(e2), vd_dot=cut(vdd), settle=settle, diverged=diverged,
+              m_o_true=m_o, force_constant=float(axis.force_constant),
+              parameter_names=getattr(controller, "parameter_names", None),
+              controller=repr(controller), wall_time=time.perf_counter() - wall0)
+    if has_xi:
+        run.D_true = m_o * run.vd_dot + run.friction / float(axis.force_constant)
+        lyap = getattr(controller, "lyapunov", None)
+        if callable(lyap) and has_err and m:
+            A_star = run.ideal_parameters()
+            if A_star is not None:
+                run.lyapunov = lyap(m_o, A_star, e1=run.e1, e2=run.e2, A_hat=run.parameters)
+    return run
