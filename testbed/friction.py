@@ -420,45 +420,73 @@ class LuGre(FrictionLaw):
         v = np.asarray(v, dtype=float)
         return self.g(v) * np.sign(v) + self.B * v
 
-    def kernel(self, h, mass, include_viscous=True):
+    def kernel(self, h, mass, include_viscous=True, ripple=()):
+        """Hot-path kernel; ``ripple`` is a list of ``(A, w, phase)`` terms
+        ``A sin(w x + phase)`` fused into the same function (see
+        :meth:`FrictionSum.kernel`), which saves two Python calls per step."""
         s0, s1 = self.sigma0, self.sigma1
         fc, dfs = self.fc, self.fs - self.fc
         B = self.B if include_viscous else 0.0
-        exp = math.exp
-        if self.delta == 2.0:
-            k = 1.0 / (self.vs * self.vs)
+        exp, sin = math.exp, math.sin
+        vs, delta = self.vs, self.delta
+        k = 1.0 / (vs * vs)
+        s0h = s0 * h
+        z = 0.0
+        terms = list(ripple)
+        if delta == 2.0 and self.discretization == "advanced" and len(terms) <= 2:
+            # The reference configuration, fully inlined.  The state is the
+            # bristle force u = sigma0 z (N), which saves the multiplications
+            # by sigma0: u+ = u_ss + (u - u_ss) exp(-sigma0 h |v| / g),
+            # F = u + sigma1 (v - |v| u / g) + B v.
+            terms += [(0.0, 0.0, 0.0)] * (2 - len(terms))
+            (a1, w1, p1), (a2, w2, p2) = terms
+            mk, ms0h = -k, -s0h
+            u = 0.0
 
+            def fn(x, v, fa):
+                nonlocal u
+                if v == 0.0:
+                    return u + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2)
+                g = fc + dfs * exp(v * v * mk)
+                if v > 0.0:
+                    r = v / g
+                    uss = g
+                else:
+                    r = -v / g
+                    uss = -g
+                u = un = uss + (u - uss) * exp(r * ms0h)
+                return (un + s1 * (v - r * un) + B * v
+                        + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
+
+            def get_state():
+                return (u / s0, u)          # (z in m, the exact internal state)
+
+            def set_state(state):
+                nonlocal u
+                u = (float(state[1]) if len(state) > 1 else float(state[0]) * s0) if state else 0.0
+            return Kernel(fn, get_state, set_state)
+        if delta == 2.0:
             def gfun(v):
                 return fc + dfs * exp(-k * v * v)
         else:
-            vs, delta = self.vs, self.delta
-
             def gfun(v):
                 return fc + dfs * exp(-(abs(v) / vs) ** delta)
-        z = 0.0
-        s0h = s0 * h
-        if self.discretization == "advanced":
-            def fn(x, v, fa):
-                nonlocal z
-                if v == 0.0:
-                    return s0 * z
-                g = gfun(v)
-                av = v if v > 0.0 else -v
-                zss = g / s0 if v > 0.0 else -g / s0
-                zn = zss + (z - zss) * exp(-s0h * av / g)
-                z = zn
-                return s0 * zn + s1 * (v - s0 * av * zn / g) + B * v
-        else:
-            def fn(x, v, fa):
-                nonlocal z
-                if v == 0.0:
-                    return s0 * z
-                g = gfun(v)
-                av = v if v > 0.0 else -v
-                zo = z
-                zss = g / s0 if v > 0.0 else -g / s0
-                z = zss + (zo - zss) * exp(-s0h * av / g)
-                return s0 * zo + s1 * (v - s0 * av * zo / g) + B * v
+
+        def pos(x):
+            return sum(a * sin(w * x + p) for a, w, p in terms)
+        advanced = self.discretization == "advanced"
+
+        def fn(x, v, fa):
+            nonlocal z
+            if v == 0.0:
+                return s0 * z + pos(x)
+            g = gfun(v)
+            av = v if v > 0.0 else -v
+            zo = z
+            zss = g / s0 if v > 0.0 else -g / s0
+            z = zss + (zo - zss) * exp(-s0h * av / g)
+            zf = z if advanced else zo       # dcmotor: the force uses z at the step start
+            return s0 * zf + s1 * (v - s0 * av * zf / g) + B * v + pos(x)
 
         def get_state():
             return (z,)
@@ -535,11 +563,17 @@ class Ripple(FrictionLaw):
             out = out + a * np.sin(k * w * x + p)
         return out
 
-    def kernel(self, h, mass, include_viscous=True):
+    def terms(self) -> list:
+        """The non-zero harmonics as ``(A_k, 2 pi k / pitch, phase_k)``."""
         w = 2.0 * math.pi / self.pitch
+        return [(a, k * w, p) for k, (a, p) in
+                enumerate(zip(self.amplitudes, self.phases), start=1) if a != 0.0]
+
+    def kernel(self, h, mass, include_viscous=True):
         sin = math.sin
-        terms = [(a, k * w, p) for k, (a, p) in
-                 enumerate(zip(self.amplitudes, self.phases), start=1) if a != 0.0]
+        terms = self.terms()
+        if not terms:
+            return _stateless(lambda x, v, fa: 0.0)
         if len(terms) == 1:
             (a1, w1, p1), = terms
             return _stateless(lambda x, v, fa: a1 * sin(w1 * x + p1))
@@ -606,6 +640,12 @@ class FrictionSum(FrictionLaw):
         return np.asarray(out, dtype=float)
 
     def kernel(self, h, mass, include_viscous=True):
+        lugres = [law for law in self.laws if isinstance(law, LuGre)]
+        ripples = [law for law in self.laws if isinstance(law, Ripple)]
+        if len(lugres) == 1 and len(lugres) + len(ripples) == len(self.laws):
+            # LuGre + ripple (the reference plants): one fused function
+            terms = [t for r in ripples for t in r.terms()]
+            return lugres[0].kernel(h, mass, include_viscous, ripple=terms)
         dynamic = [law.kernel(h, mass, include_viscous) for law in self.laws if not law.static]
         statics = [law for law in self.laws if law.static]
         fns = [k.fn for k in dynamic]

@@ -41,6 +41,8 @@ from . import parameters as P
 from .callbacks import SUPPORTED_INTEGRATORS, step_with
 from .friction import FrictionLaw, LuGre, Ripple
 
+_new_sample = tuple.__new__     # builds a Sample without NamedTuple.__new__'s overhead
+
 __all__ = ["Sample", "Snapshot", "Axis", "LinearStage", "RotaryAxis", "mjcf_path"]
 
 
@@ -193,6 +195,10 @@ class Axis:
                 raise ValueError(f"velocity_filter must be below the Nyquist frequency "
                                  f"{0.5 / T:g} Hz, got {velocity_filter!r}")
         self.velocity_filter = velocity_filter
+        self._inv_period = 1.0 / T
+        # first-order low-pass, exact for a constant input over the period
+        self._alpha = (None if velocity_filter is None
+                       else 1.0 - math.exp(-2.0 * math.pi * velocity_filter * T))
         if noise is not None and noise != 0:
             noise = _positive("noise", noise, allow_none=True)
         else:
@@ -263,6 +269,7 @@ class Axis:
                                  f"'implicitfast', got {integrator!r}")
             spec.option.integrator = names[integrator.lower()]
         self.model = spec.compile()
+        self._opt = self.model.opt      # a live view; cached, its lookup costs ~1.5 us
         self._check_integrator()
         self.data = mujoco.MjData(self.model)
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -383,6 +390,7 @@ class Axis:
     # ---------------------------------------------------------------- stepping
 
     def _measure(self, x: float) -> float:
+        """Encoder reading of the true position ``x`` (noise, then quantisation)."""
         if self._rng is not None:
             x += self.noise * float(self._rng.standard_normal())
         res = self.encoder_resolution
@@ -397,15 +405,15 @@ class Axis:
         a NaN or infinite current.  An exception raised by the load function
         propagates unchanged; the axis then refuses to step until
         :meth:`restore` or :meth:`reset`.
+
+        This is the per-period hot path (1e3 calls per simulated second):
+        plain float math, no allocation beyond the returned sample.
         """
         i = float(current)
         if i - i != 0.0:      # NaN or inf, in one comparison
             raise ValueError(f"current must be finite, got {current!r}")
-        if self._broken is not None:
-            raise RuntimeError(f"the axis was left half-stepped by an exception "
-                               f"({self._broken}); call restore(snapshot) or reset() first")
-        if self._closed:
-            raise RuntimeError("the axis is closed")
+        if self._broken is not None or self._closed:
+            self._refuse()
         lim = self.current_limit
         sat = False
         if lim is not None and (i > lim or i < -lim):
@@ -413,31 +421,35 @@ class Axis:
             sat = True
         self._ctrl[0] = i
         self._io[0] = self.force_constant * i
-        model = self.model
-        if model.opt.integrator not in SUPPORTED_INTEGRATORS:
+        if self._opt.integrator not in SUPPORTED_INTEGRATORS:
             self._check_integrator()
         try:
-            step_with(self._callback, self._chain, model, self.data, self._nstep)
+            step_with(self._callback, self._chain, self.model, self.data, self._nstep)
         except BaseException as exc:
             self._broken = f"{type(exc).__name__}: {exc}"
             raise
-        xm = self._measure(self._qpos[0])
-        T = self.control_period
-        v_raw = (xm - self._xm_prev) / T
-        if self.velocity_filter is None:
-            v_est = v_raw
-        else:
-            v_est = self._v_est + self._alpha * (v_raw - self._v_est)
-        self._xm_prev = xm
-        self._v_est = v_est
+        x = self._qpos[0]
+        if self._rng is not None:
+            x += self.noise * float(self._rng.standard_normal())
+        res = self.encoder_resolution
+        if res is not None:
+            x = round(x / res) * res
+        v = (x - self._xm_prev) * self._inv_period
+        alpha = self._alpha
+        if alpha is not None:
+            v = self._v_est + alpha * (v - self._v_est)
+        self._xm_prev = x
+        self._v_est = v
         self._current = i
         self._saturated = sat
         self._t = t = self.data.time
-        return Sample(t, xm, v_est, i, sat)
+        return _new_sample(Sample, (t, x, v, i, sat))
 
-    @property
-    def _alpha(self):
-        return 1.0 - math.exp(-2.0 * math.pi * self.velocity_filter * self.control_period)
+    def _refuse(self):
+        if self._closed:
+            raise RuntimeError("the axis is closed")
+        raise RuntimeError(f"the axis was left half-stepped by an exception "
+                           f"({self._broken}); call restore(snapshot) or reset() first")
 
     # ---------------------------------------------------------------- truth
 
