@@ -2,5 +2,6 @@
 
 from .base import Controller
 from .backstepping import AdaptiveBackstepping
+from .pid import PID
 
-__all__ = ["Controller", "AdaptiveBackstepping"]
+__all__ = ["Controller", "AdaptiveBackstepping", "PID"]

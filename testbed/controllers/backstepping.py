@@ -25,33 +25,13 @@ import math
 
 import numpy as np
 
-from .base import Controller, check_finite, check_nonnegative, check_positive
+from .base import Controller, check_nonnegative, check_positive, model_function
 
 __all__ = ["AdaptiveBackstepping"]
 
 _STRUCTURES = ("1", "2", "2m+1")
 _LAWS = ("a", "b", "c")
 _REGRESSORS = ("desired", "literal")
-
-
-def _scalar(y):
-    try:
-        return float(y)
-    except TypeError:
-        return float(np.asarray(y, dtype=float).ravel()[0])
-
-
-def _model_function(model):
-    """Scalar function v -> F_mdl(v) (N or N m) of a friction model object."""
-    if model is None:
-        return None
-    ss = getattr(model, "steady_state", None)
-    if callable(ss):
-        return lambda v: _scalar(ss(v))
-    if callable(model):
-        return lambda v: _scalar(model(v))
-    raise TypeError("friction_model must be None, a friction law with steady_state(v) "
-                    f"or a callable model(v), got {type(model).__name__}")
 
 
 def _model_theta(model):
@@ -90,16 +70,20 @@ class AdaptiveBackstepping(Controller):
         Adaptation law (33a), (33b) or (33c).
     gamma : float or sequence of float or None, default None
         Diagonal of the adaptation gain matrix Gamma (each > 0).  A scalar is
-        used for every parameter.  None: ``Gamma_jj = adaptation_rate * k2 *
-        s_j**2`` with ``s_j`` the size of the j-th parameter (``|A_j0|``, for
-        the fuzzy consequents their RMS).  This is the gain that scales each
-        entry by the expected size of its regressor component, taken as
-        ``(1 A) / s_j`` (each term of D_hat assumed to contribute about an
-        ampere): the relative rate of parameter j is then about
-        ``adaptation_rate * D_j**2`` with ``D_j`` its contribution in A,
-        the same on the linear stage and on the rotary axis.
-    adaptation_rate : float, default 50.0
-        1/(A^2 s), > 0; used only when ``gamma`` is None.
+        used for every parameter.  None: each entry scaled by the expected
+        size ``s_j`` of its regressor component,
+        ``Gamma_jj = k2 / (adaptation_time * s_j**2)``, so that every
+        parameter adapts with about the same time constant (near
+        ``adaptation_time`` when the regressor is persistently exciting) on
+        the linear stage and on the rotary axis alike; see ``regressor_scale``.
+    regressor_scale : sequence of float, a reference, or None, default None
+        Expected RMS ``s_j`` of each regressor component (units of xi).  A
+        reference (an object with ``evaluate(t_array)``, e.g. ``tb.Sine``)
+        gives the RMS of the desired regressor over its first 20 s.  None: a
+        crude rule from the parameter sizes, ``s_j = 0.1 A / |A_j0|`` (each
+        term of D_hat assumed to contribute about 0.1 A).
+    adaptation_time : float, default 2.0
+        s, > 0; used only when ``gamma`` is None.
     delta : float, default 1e-3
         Leakage of laws (33b, c), >= 0 (for (33b) 1/s; for (33c) per unit of
         sqrt(e1^2 + e2^2)).  Ignored by (33a).
@@ -145,7 +129,8 @@ class AdaptiveBackstepping(Controller):
     """
 
     def __init__(self, k1, k2, *, period, force_constant_nominal, mass_nominal,
-                 structure="2", law="c", gamma=None, adaptation_rate=50.0, delta=1e-3,
+                 structure="2", law="c", gamma=None, regressor_scale=None, adaptation_time=2.0,
+                 delta=1e-3,
                  friction_model=None, initial=None, regressor="desired",
                  current_limit=None):
         super().__init__(period=period, current_limit=current_limit)
@@ -164,9 +149,9 @@ class AdaptiveBackstepping(Controller):
             raise ValueError(f"regressor must be one of {_REGRESSORS}, got {regressor!r}")
         self.structure, self.law, self.regressor_kind = structure, law, regressor
         self.delta = check_nonnegative("delta", delta)
-        self.adaptation_rate = check_positive("adaptation_rate", adaptation_rate, "1/(A^2 s)")
+        self.adaptation_time = check_positive("adaptation_time", adaptation_time, "s")
         self.friction_model = friction_model
-        self._F = _model_function(friction_model)
+        self._F = model_function(friction_model, "friction_model")
 
         theta = None
         if structure == "2m+1":
@@ -207,8 +192,8 @@ class AdaptiveBackstepping(Controller):
         self.initial = a0.copy()
 
         if gamma is None:
-            g = self.adaptation_rate * self.k2 * np.abs(sizes) ** 2
-            g = np.where(g > 0.0, g, self.adaptation_rate * self.k2)
+            sj = self._regressor_scale(regressor_scale, sizes, theta)
+            g = self.k2 / (self.adaptation_time * sj ** 2)
         else:
             try:
                 g = np.asarray(gamma, dtype=float).ravel()
@@ -225,6 +210,42 @@ class AdaptiveBackstepping(Controller):
         self.gamma = g
         self._theta0 = theta
         self.reset()
+
+    def _regressor_scale(self, scale, sizes, theta):
+        p = len(self.parameter_names)
+        if scale is None:
+            s = 0.1 / np.maximum(np.abs(sizes), 1e-12)
+        elif callable(getattr(scale, "evaluate", None)):
+            r = scale.evaluate(np.arange(0.0, 20.0, 1e-2))
+            a = np.asarray(r.a, dtype=float)
+            vr = np.asarray(r.v, dtype=float)
+            phiN = self.force_constant_nominal
+            if self._F is None:
+                f = np.zeros_like(vr)
+            else:
+                f = np.array([self._F(float(u)) for u in vr]) / phiN
+            if self.structure == "2":
+                X = np.column_stack([a, f])
+            elif self.structure == "1":
+                X = (self.m_oN * a + f)[:, None]
+            else:
+                X = np.column_stack([a, np.array([np.asarray(self._zeta(float(u)), float).ravel()
+                                                  for u in vr]) / phiN])
+            s = np.sqrt(np.mean(X ** 2, axis=0))
+            s = np.maximum(s, 1e-3 * max(float(s.max()), 1e-300))
+        else:
+            try:
+                s = np.asarray(scale, dtype=float).ravel()
+            except (TypeError, ValueError):
+                raise TypeError(f"regressor_scale must be None, a reference or {p} numbers, "
+                                f"got {scale!r}") from None
+            if s.size != p or not np.all(np.isfinite(s)) or np.any(s <= 0.0):
+                raise ValueError(f"regressor_scale must have {p} finite entries > 0, "
+                                 f"got {scale!r}")
+        if not np.all(s > 0.0):
+            raise ValueError("regressor_scale: the reference gives a zero regressor "
+                             "(constant reference and no friction model); pass gamma")
+        return s
 
     # ------------------------------------------------------------------ state
     def reset(self):

@@ -12,7 +12,9 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 
-__all__ = ["Controller", "check_positive", "check_nonnegative", "check_finite"]
+import numpy as np
+
+__all__ = ["Controller", "check_positive", "check_nonnegative", "check_finite", "model_function"]
 
 
 def check_finite(name, value):
@@ -24,6 +26,30 @@ def check_finite(name, value):
     if not math.isfinite(f):
         raise ValueError(f"{name} must be finite, got {value!r}")
     return f
+
+
+def _scalar(y):
+    try:
+        return float(y)
+    except TypeError:
+        return float(np.asarray(y, dtype=float).ravel()[0])
+
+
+def model_function(model, name="friction_model"):
+    """Scalar function ``v -> F_mdl(v)`` (N or N m) of a friction model object.
+
+    A friction law's static curve ``steady_state(v)`` is used when present,
+    else ``model(v)`` (a fitted fuzzy model); None gives None.
+    """
+    if model is None:
+        return None
+    ss = getattr(model, "steady_state", None)
+    if callable(ss):
+        return lambda v: _scalar(ss(v))
+    if callable(model):
+        return lambda v: _scalar(model(v))
+    raise TypeError(f"{name} must be None, a friction law with steady_state(v) "
+                    f"or a callable model(v), got {type(model).__name__}")
 
 
 def check_positive(name, value, unit=""):
