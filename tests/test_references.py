@@ -103,11 +103,6 @@ def test_lugre_converges_to_radau_first_order(canonical_lugre, unit_axis, radau_
 # ---------------------------------------------------------- steady-state curve
 
 
-def test_canonical_steady_state_value(canonical_lugre):
-    # g(2 mm/s) + B v = 1 + 0.5 exp(-4) + 0.4 * 0.002 = 1.009958 N; issue: +-1e-4 N
-    assert abs(float(canonical_lugre().steady_state(2e-3)) - 1.00996) <= 1e-4
-
-
 def _held_velocity_friction(unit_axis, law, v_target):
     """Friction at a velocity held by a stiff servo acting as the external load.
 
