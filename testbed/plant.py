@@ -22,6 +22,7 @@ Examples
 >>> import testbed as tb
 >>> axis = tb.LinearStage()
 >>> axis.reset(x=0.0)
+Sample(t=0.0, x=0.0, v=0.0, current=0.0, saturated=False)
 >>> s = axis.step(0.5)          # 0.5 A for one control period (1 ms)
 >>> round(s.t, 6), s.saturated
 (0.001, False)
@@ -76,8 +77,7 @@ class Snapshot(NamedTuple):
 
     mj_state: np.ndarray
     friction_state: tuple
-    io: tuple
-    estimator: tuple
+    drive_state: tuple
     rng_state: dict | None
 
 
@@ -284,54 +284,14 @@ class Axis:
                 "Euler, implicit or implicitfast (with a smaller timestep if needed)")
 
     def _build_callback(self):
-        """Compile the friction law into the passive callback (the hot path)."""
-        kern = self.friction.kernel(self.timestep, self.mass, include_viscous=False)
-        self._kernel = kern
-        fn = kern.fn
-        model = self.model
-        qpos = memoryview(self.data.qpos)
-        qvel = memoryview(self.data.qvel)
-        qfrc = memoryview(self.data.qfrc_passive)
-        # io: [motor force phi*i, friction of the last step (B excluded),
-        #      velocity at the last step, external load of the last step]
-        io = [0.0, 0.0, 0.0, 0.0]
-        self._io = io
-        chain = [None]
-        self._chain = chain
-        load = self.load
-        data = self.data
-        if load is None:
-            def callback(m, d):
-                if m is not model:
-                    prev = chain[0]
-                    if prev is not None:
-                        prev(m, d)
-                    return
-                x = qpos[0]
-                v = qvel[0]
-                f = fn(x, v, io[0])
-                io[1] = f
-                io[2] = v
-                qfrc[0] -= f
-        else:
-            def callback(m, d):
-                if m is not model:
-                    prev = chain[0]
-                    if prev is not None:
-                        prev(m, d)
-                    return
-                x = qpos[0]
-                v = qvel[0]
-                fe = float(load(data.time, x, v))
-                f = fn(x, v, io[0] - fe)
-                io[1] = f
-                io[2] = v
-                io[3] = fe
-                qfrc[0] -= f + fe
-        self._callback = callback
-        self._ctrl = memoryview(self.data.ctrl)
-        self._qpos = qpos
-        self._qvel = qvel
+        """Compile the friction law and the drive into the hot path."""
+        self._kernel = self.friction.kernel(self.timestep, self.mass, include_viscous=False)
+        self._chain = [None]
+        self._hot = _hot_path(self, self._kernel.fn, self._chain)
+        self._callback = self._hot.callback
+        self.step = self._hot.step          # the per-period function, see Axis.step
+        self._qpos = memoryview(self.data.qpos)
+        self._qvel = memoryview(self.data.qvel)
 
     # ---------------------------------------------------------------- state
 
@@ -351,27 +311,25 @@ class Axis:
         self.data.qpos[0] = x
         self.data.qvel[0] = v
         self._kernel.set_state(())
-        self._io[:] = [0.0, 0.0, float(v), 0.0]
         self._broken = None
-        self._current = 0.0
-        self._saturated = False
-        xm = self._measure(float(x))
-        self._xm_prev = xm
-        self._v_est = 0.0
-        self._t = 0.0
+        # io: motor force, friction (B excluded), velocity and load of the last
+        # physics step; then the estimator: last encoder reading, velocity
+        # estimate, applied current, saturation flag, time of the last sample
+        self._hot.set_state((0.0, 0.0, float(v), 0.0,
+                             self._measure(float(x)), 0.0, 0.0, False, 0.0))
         mujoco.mj_forward(self.model, self.data)
         return self.sample()
 
     def sample(self) -> Sample:
         """The latest measurement, without stepping."""
-        return Sample(self._t, self._xm_prev, self._v_est, self._current, self._saturated)
+        st = self._hot.get_state()
+        return Sample(st[8], st[4], st[5], st[6], st[7])
 
     def snapshot(self) -> Snapshot:
         """Everything needed to continue exactly from here (friction state z included)."""
         state = np.empty(self._state_size)
         mujoco.mj_getState(self.model, self.data, state, self._state_spec)
-        return Snapshot(state, self._kernel.get_state(), tuple(self._io),
-                        (self._xm_prev, self._v_est, self._current, self._saturated, self._t),
+        return Snapshot(state, self._kernel.get_state(), self._hot.get_state(),
                         None if self._rng is None else self._rng.bit_generator.state)
 
     def restore(self, snap: Snapshot) -> None:
@@ -380,8 +338,7 @@ class Axis:
             raise TypeError("restore() takes a Snapshot taken from this axis")
         mujoco.mj_setState(self.model, self.data, snap.mj_state, self._state_spec)
         self._kernel.set_state(snap.friction_state)
-        self._io[:] = list(snap.io)
-        (self._xm_prev, self._v_est, self._current, self._saturated, self._t) = snap.estimator
+        self._hot.set_state(snap.drive_state)
         if self._rng is not None and snap.rng_state is not None:
             self._rng.bit_generator.state = snap.rng_state
         self._broken = None
@@ -398,7 +355,7 @@ class Axis:
             x = round(x / res) * res
         return x
 
-    def step(self, current: float) -> Sample:
+    def step(self, current: float) -> Sample:  # replaced per instance by the hot path
         """Hold ``current`` (A) for one control period and return the new sample.
 
         The current is clipped at ``current_limit``.  Raises ``ValueError`` for
@@ -406,44 +363,11 @@ class Axis:
         propagates unchanged; the axis then refuses to step until
         :meth:`restore` or :meth:`reset`.
 
-        This is the per-period hot path (1e3 calls per simulated second):
-        plain float math, no allocation beyond the returned sample.
+        This is the per-period hot path (1e3 calls per simulated second): each
+        axis binds a closure built by ``_hot_path`` with plain float math and no
+        allocation beyond the returned sample.
         """
-        i = float(current)
-        if i - i != 0.0:      # NaN or inf, in one comparison
-            raise ValueError(f"current must be finite, got {current!r}")
-        if self._broken is not None or self._closed:
-            self._refuse()
-        lim = self.current_limit
-        sat = False
-        if lim is not None and (i > lim or i < -lim):
-            i = lim if i > 0.0 else -lim
-            sat = True
-        self._ctrl[0] = i
-        self._io[0] = self.force_constant * i
-        if self._opt.integrator not in SUPPORTED_INTEGRATORS:
-            self._check_integrator()
-        try:
-            step_with(self._callback, self._chain, self.model, self.data, self._nstep)
-        except BaseException as exc:
-            self._broken = f"{type(exc).__name__}: {exc}"
-            raise
-        x = self._qpos[0]
-        if self._rng is not None:
-            x += self.noise * float(self._rng.standard_normal())
-        res = self.encoder_resolution
-        if res is not None:
-            x = round(x / res) * res
-        v = (x - self._xm_prev) * self._inv_period
-        alpha = self._alpha
-        if alpha is not None:
-            v = self._v_est + alpha * (v - self._v_est)
-        self._xm_prev = x
-        self._v_est = v
-        self._current = i
-        self._saturated = sat
-        self._t = t = self.data.time
-        return _new_sample(Sample, (t, x, v, i, sat))
+        return self._hot.step(current)
 
     def _refuse(self):
         if self._closed:
@@ -471,12 +395,13 @@ class Axis:
     @property
     def friction_force(self) -> float:
         """True friction force of the last physics step, N (eq 1 sign), B v included."""
-        return self._io[1] + self.friction.viscous * self._io[2]
+        st = self._hot.get_state()
+        return st[1] + self.friction.viscous * st[2]
 
     @property
     def load_force(self) -> float:
         """External load F_ext of the last physics step, N."""
-        return self._io[3]
+        return self._hot.get_state()[3]
 
     @property
     def friction_state(self) -> tuple:
@@ -504,6 +429,113 @@ class Axis:
     def __repr__(self):
         return (f"{type(self).__name__}(mass={self.mass:g}, force_constant={self.force_constant:g}, "
                 f"current_limit={self.current_limit}, friction={self.friction!r})")
+
+
+class _HotPath(NamedTuple):
+    callback: Callable
+    step: Callable
+    get_state: Callable
+    set_state: Callable
+
+
+def _hot_path(axis: Axis, fn, chain) -> _HotPath:
+    """Build the passive callback and the per-period step of ``axis``.
+
+    Everything the two need per call lives in closure cells (the fastest
+    variable access Python has); the axis reads and writes that state only
+    through ``get_state``/``set_state``.
+    """
+    model, data = axis.model, axis.data
+    qpos = memoryview(data.qpos)
+    qvel = memoryview(data.qvel)
+    qfrc = memoryview(data.qfrc_passive)
+    ctrl = memoryview(data.ctrl)
+    opt = axis._opt
+    load = axis.load
+    phi = axis.force_constant
+    lim = axis.current_limit
+    res = axis.encoder_resolution
+    inv_T = 1.0 / axis.control_period
+    alpha = axis._alpha
+    nstep = axis._nstep
+    rng = axis._rng
+    noise = axis.noise
+    normal = rng.standard_normal if rng is not None else None
+    supported = SUPPORTED_INTEGRATORS
+    # state of the last physics step
+    f_motor = f_fric = v_last = f_load = 0.0
+    # estimator state
+    xm_prev = v_est = cur = t_last = 0.0
+    sat = False
+
+    if load is None:
+        def callback(m, d):
+            nonlocal f_fric, v_last
+            if m is not model:
+                prev = chain[0]
+                if prev is not None:
+                    prev(m, d)
+                return
+            v_last = v = qvel[0]
+            f_fric = f = fn(qpos[0], v, f_motor)
+            qfrc[0] -= f
+    else:
+        def callback(m, d):
+            nonlocal f_fric, v_last, f_load
+            if m is not model:
+                prev = chain[0]
+                if prev is not None:
+                    prev(m, d)
+                return
+            x = qpos[0]
+            v_last = v = qvel[0]
+            f_load = fe = float(load(data.time, x, v))
+            f_fric = f = fn(x, v, f_motor - fe)
+            qfrc[0] -= f + fe
+
+    def step(current):
+        nonlocal f_motor, xm_prev, v_est, cur, sat, t_last
+        i = float(current)
+        if i - i != 0.0:      # NaN or inf, in one comparison
+            raise ValueError(f"current must be finite, got {current!r}")
+        if axis._broken is not None or axis._closed:
+            axis._refuse()
+        s = False
+        if lim is not None and (i > lim or i < -lim):
+            i = lim if i > 0.0 else -lim
+            s = True
+        ctrl[0] = i
+        f_motor = phi * i
+        if opt.integrator not in supported:
+            axis._check_integrator()
+        try:
+            step_with(callback, chain, model, data, nstep)
+        except BaseException as exc:
+            axis._broken = f"{type(exc).__name__}: {exc}"
+            raise
+        x = qpos[0]
+        if normal is not None:
+            x += noise * float(normal())
+        if res is not None:
+            x = round(x / res) * res
+        v = (x - xm_prev) * inv_T
+        if alpha is not None:
+            v = v_est + alpha * (v - v_est)
+        xm_prev = x
+        v_est = v
+        cur = i
+        sat = s
+        t_last = t = data.time
+        return _new_sample(Sample, (t, x, v, i, s))
+
+    def get_state():
+        return (f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last)
+
+    def set_state(state):
+        nonlocal f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last
+        f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last = state
+
+    return _HotPath(callback, step, get_state, set_state)
 
 
 class LinearStage(Axis):

@@ -1,0 +1,59 @@
+"""What every scenario shares: its command line, output folder and table."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from ..output import new_run_dir, write_json
+
+__all__ = ["build_parser", "main_for", "print_table"]
+
+
+def build_parser(module) -> argparse.ArgumentParser:
+    """The scenario's argument parser: the common options plus its own."""
+    ap = argparse.ArgumentParser(prog=f"testbed run {module.NAME}",
+                                 description=module.DESCRIPTION)
+    ap.add_argument("--out", default=None,
+                    help="output folder (default: a new folder under runs/)")
+    ap.add_argument("--duration", type=float, default=module.DEFAULT_DURATION,
+                    help=f"simulated duration per run, s (default {module.DEFAULT_DURATION:g})")
+    ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    ap.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    if hasattr(module, "add_arguments"):
+        module.add_arguments(ap)
+    return ap
+
+
+def main_for(module, argv=None) -> dict:
+    """Parse ``argv``, run the scenario, write ``summary.json``; return the summary."""
+    args = build_parser(module).parse_args(argv)
+    if not args.duration > 0:
+        raise SystemExit(f"--duration must be > 0 s, got {args.duration}")
+    if args.seed < 0:
+        raise SystemExit(f"--seed must be >= 0, got {args.seed}")
+    args.out = new_run_dir(module.NAME, args.out)
+    t0 = time.perf_counter()
+    summary = module.run(args)
+    summary.setdefault("scenario", module.NAME)
+    summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
+    write_json(args.out / "summary.json", summary)
+    print(f"\nwrote {args.out}/summary.json ({summary['wall_time_s']:.1f} s wall)", file=sys.stderr)
+    return summary
+
+
+def print_table(rows, headers, floatfmt: str = ".4g", file=None) -> None:
+    """Print ``rows`` (sequences) under ``headers`` as an aligned text table."""
+    def fmt(x):
+        if isinstance(x, float):
+            return format(x, floatfmt)
+        return str(x)
+    cells = [[fmt(x) for x in r] for r in rows]
+    widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h)
+              for i, h in enumerate(headers)]
+    out = file or sys.stdout
+    print("  ".join(h.ljust(w) for h, w in zip(headers, widths)), file=out)
+    print("  ".join("-" * w for w in widths), file=out)
+    for c in cells:
+        print("  ".join(x.ljust(w) for x, w in zip(c, widths)), file=out)
