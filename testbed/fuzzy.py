@@ -696,9 +696,16 @@ class FuzzyFrictionModel:
         Relative validation-error increase accepted when pruning a rule, >= 0;
         ``None`` disables pruning.
     max_rules : int, optional
-        Cap on the rules per rule set (the LLPs with the largest approximation
-        error are split first is *not* done: intervals are merged greedily by
-        raising delta until the cap holds), >= 1.
+        Cap on the rules of one rule set, >= 1: while the LLPs exceed it,
+        ``delta`` is raised by 25 % steps for that set.
+    min_samples : int, optional
+        Minimum number of samples inside each LLP interval, >= 1 (each rule
+        has 4 parameters to learn; with fewer data its lines extrapolate
+        wildly).  A rule set whose LLP stage yields a single interval although
+        it holds at least ``2 * min_samples`` samples starts from two halves
+        instead (one line cannot show a Stribeck dip, and the SIFM curve is
+        least reliable near ``v = 0``, see :func:`action_curve`); validation
+        pruning removes the second rule when the data do not support it.
 
     Attributes
     ----------
@@ -872,6 +879,11 @@ class FuzzyFrictionModel:
         while len(pieces) > self.max_rules:
             d *= 1.25
             pieces = piecewise_linear(grid, curve, d, self.approximation, **kw)
+        if len(pieces) == 1 and samples.size >= 2 * kw["min_samples"] and self.max_rules >= 2:
+            # one line cannot show a Stribeck dip, and the action curve is least
+            # reliable near v = 0: start from two halves and let validation prune
+            p, mid = pieces[0], float(np.median(samples))
+            pieces = [LLP(p.lo, mid, p.p1, p.p0), LLP(mid, p.hi, p.p1, p.p0)]
         return pieces
 
     def _block_from_llps(self, input, side, pieces, grid):
