@@ -214,6 +214,25 @@ def test_two_axes_alone_interleaved_and_nested():
     assert mujoco.get_mjcb_passive() is None
 
 
+def test_two_axes_of_one_class_interleaved():
+    # same MJCF file, different overrides: the dispatcher must key on the model
+    def make():
+        a, b = tb.LinearStage(), tb.LinearStage(mass=1.0, force_constant=6.0)
+        a.reset()
+        b.reset(x=-0.1)
+        return a, b
+    a, b = make()
+    alone_a, alone_b = record(a, 200), record(b, 200)
+    a, b = make()
+    rows_a, rows_b = [], []
+    for k in range(200):
+        rows_b.append(record_one(b, k))
+        rows_a.append(record_one(a, k))
+    np.testing.assert_array_equal(np.array(rows_a), alone_a)
+    np.testing.assert_array_equal(np.array(rows_b), alone_b)
+    assert not np.array_equal(alone_a[:, 5], alone_b[:, 5] + 0.1)   # they differ
+
+
 def record_one(axis, k):
     s = axis.step(sine_current(k))
     return (s.t, s.x, s.v, s.current, float(s.saturated), axis.x, axis.v, axis.friction_force)
