@@ -378,6 +378,9 @@ def constant_speed_test(axis: Axis, speeds: Sequence[float], *, settle: float = 
     known_load = _real("known_load", known_load, unit="N")
     phi, units = _thrust_constant(axis, force_constant)
     sp = _check_speeds(axis, speeds, both_directions, settle, hold, max_speed)
+    if sp.size < 2:
+        raise ValueError(f"speeds must give at least 2 plateaus (FrictionData holds >= 2 "
+                         f"triples), got {sp.size}; use both_directions=True or more speeds")
     res = _plateaus(axis, sp, settle=settle, hold=hold, bandwidth=bandwidth, progress=progress,
                     label="constant_speed_test")
     m = axis.mass_nominal
@@ -692,7 +695,7 @@ def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | No
             resid, p0, bounds=(lb, ub), loss=loss, f_scale=fs_,
             x_scale=[scale_f, scale_f, 1.0, scale_f / max(vhi, 1e-12)] + ([1.0] if delta is None
                                                                           else []),
-            xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+            xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=500)
 
     def multistart(fs_):
         best = None
@@ -707,9 +710,9 @@ def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | No
 
     if f_scale is None:
         first, nf1 = multistart(max(1.4826 * float(np.median(np.abs(A @ [fc0, B0] - f))),
-                                    1e-9 * scale_f))
+                                    1e-6 * scale_f))
         r = resid(first.x)
-        f_scale = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-9 * scale_f)
+        f_scale = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-6 * scale_f)
     else:
         nf1 = 0
     sol, nf2 = multistart(f_scale)
