@@ -168,7 +168,21 @@ def main(argv=None):
     for outl, name, med, p90, rmed, rmin, rmax, t in rows:
         lines.append(f"| {outl:.0%} | {name} | {med:.4f} | {p90:.4f} | {rmed:.0f} "
                      f"({rmin:.0f}-{rmax:.0f}) | {1e3 * t:.1f} |")
-    lines.append("")
+    lines += ["", "Notes:", "",
+              "- testbed rows run the whole `tb.build_fuzzy_model` pipeline: SIFM action "
+              "curves per direction, the permutation relevance test (it drops position in "
+              "every seed here), LLPs to accuracy `delta` (mean-square), TSK training with a "
+              "seeded 20 % validation hold-out, early stopping, pruning, final consequents "
+              "on all samples.  `robust` is the default training (Huber, then bisquare IRLS).",
+              "- The untrained-LLP row shows what the paper's SIFM curve gives directly: "
+              "with consequents through the origin the velocity action curve is pulled "
+              "towards 0 within a few widths `a` of v = 0, so training is what makes the "
+              "low-speed Stribeck region right.",
+              "- anfis-toolbox: `ANFISRegressor(n_mfs, mf_type='bell', optimizer='hybrid', "
+              "epochs=100)` (its default epoch count), no validation, plain least squares.  "
+              "One model on v must smear the Coulomb jump at v = 0 over its memberships; "
+              "split per direction it is the same rule structure as ours.",
+              ""]
     folder = os.path.dirname(os.path.abspath(args.out))
     fd, tmp = tempfile.mkstemp(suffix=".md", dir=folder)
     with os.fdopen(fd, "w") as fh:

@@ -158,9 +158,11 @@ def action_curve(x_in, f, grid=None, a=None, b=None):
     --------
     >>> import numpy as np
     >>> v = np.linspace(0.01, 1.0, 50)
-    >>> c = action_curve(v, 1.0 + 0.5 * v)
-    >>> bool(np.all(np.abs(c - (1.0 + 0.5 * v)) < 0.1))
+    >>> bool(np.allclose(action_curve(v, 2.0 * v), 2.0 * v))   # a line through 0: exact
     True
+    >>> c = action_curve(v, 1.0 + 0.5 * v)                       # offset: distorted near 0
+    >>> bool(abs(c[-10] - (1.0 + 0.5 * v[-10])) < 0.05), bool(abs(c[1] - 1.01) > 0.1)
+    (True, True)
     """
     x_in = np.asarray(x_in, dtype=float)
     f = np.asarray(f, dtype=float)
@@ -656,12 +658,13 @@ class FuzzyFrictionModel:
     consequents by least squares given the premises, then takes one
     Levenberg-Marquardt-damped gradient step on the premises ``c_j`` and
     ``log a_j`` (``b_j`` kept, ``c_j`` clipped to the data range).
-    ``"robust"`` does the same with iteratively re-weighted least squares
-    under Huber's loss (scale from the median absolute deviation), so that
-    outliers have a bounded influence.  ``None`` keeps the LLP parameters.
+    ``"robust"`` does the same with iteratively re-weighted least squares:
+    a few Huber passes to start, then Tukey's bisquare weights (scale from the
+    median absolute deviation, re-estimated each epoch), so that gross
+    outliers end with weight 0.  ``None`` keeps the LLP parameters.
     A seeded ``validation_fraction`` of the samples is held out; the epoch with
-    the lowest validation error (RMSE, or mean Huber loss for ``"robust"``) is
-    kept (early stopping after ``patience`` epochs without improvement).  Rules
+    the lowest validation error (RMSE, or the bounded mean bisquare loss at a
+    fixed scale for ``"robust"``) is kept (early stopping after ``patience`` epochs without improvement).  Rules
     whose removal does not raise the validation error by more than
     ``prune_tolerance`` (relative) are then pruned.  Finally the consequents
     are re-solved on all samples at the selected premises (a linear fit of a
