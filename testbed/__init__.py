@@ -6,8 +6,14 @@ See README.md for the set-up and the scenarios.
 from .parameters import LINEAR_STAGE, ROTARY_AXIS, LUGRE_CANONICAL
 from .friction import CoulombViscous, Stribeck, LuGre, Ripple, FrictionLaw, FrictionSum
 from .plant import Axis, LinearStage, RotaryAxis, Sample
+from .trajectories import Reference, Sine, Constant, PointToPoint
+from .controllers import Controller, AdaptiveBackstepping, PID
+from .simulate import simulate, Run
 from .data import FrictionData
 from .fuzzy import (FuzzyFrictionModel, build_fuzzy_model, action_curve, relevance,
                     piecewise_linear, LLP, Relevance, NotFittedError)
+from .observer import FrictionObserver, ObserverTuning, tune_observer
+from .identification import (constant_speed_test, constant_force_test, calibrate_force_constant,
+                             acquire, fit_static, SpeedSweep, StribeckFit, VelocityLoop)
 
 __version__ = "0.1.0"

@@ -250,7 +250,7 @@ class Stribeck(FrictionLaw):
     --------
     >>> law = Stribeck(fc=1.0, fs=1.5, vs=0.1, B=0.5)
     >>> round(float(law.steady_state(0.1)), 6)
-    1.233940
+    1.23394
     """
 
     static = True
