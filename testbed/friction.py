@@ -9,7 +9,8 @@ Every law here is a small immutable object with
 * ``update(x, v, z, h)`` - the state after a step of ``h`` seconds at
   velocity ``v`` (static laws return ``z`` unchanged);
 * ``steady_state(v, x=None)`` - the static friction curve, vectorised over
-  ``v`` (position-dependent parts are included when ``x`` is given);
+  ``v`` (position-dependent parts are included when ``x`` is given), and
+  ``curve(v)``, the same at one float velocity for hot paths;
 * ``kernel(h, mass, include_viscous)`` - the same law compiled for the
   physics-step hot path of :mod:`testbed.plant` (plain float math).
 
@@ -104,6 +105,14 @@ class FrictionLaw:
 
     def steady_state(self, v, x=None) -> np.ndarray:
         raise NotImplementedError
+
+    def curve(self, v: float) -> float:
+        """The static (velocity-only) friction curve at one velocity, N.
+
+        Plain float math for per-period hot paths (a controller's friction
+        feedforward); equals ``float(steady_state(v))``.
+        """
+        return float(self.steady_state(v))
 
     def kernel(self, h: float, mass: float, include_viscous: bool = True) -> Kernel:
         raise NotImplementedError
@@ -214,6 +223,11 @@ class CoulombViscous(FrictionLaw):
         v = np.asarray(v, dtype=float)
         return self.fc * np.sign(v) + self.B * v
 
+    def curve(self, v):
+        if v == 0.0:
+            return 0.0
+        return (self.fc if v > 0.0 else -self.fc) + self.B * v
+
     def _slide_fn(self):
         fc = self.fc
         return lambda v: fc if v > 0.0 else -fc
@@ -274,9 +288,13 @@ class Stribeck(FrictionLaw):
         return self.fs
 
     def force(self, x, v, z=0.0):
+        return self.curve(v)
+
+    def curve(self, v):
         if v == 0.0:
             return 0.0
-        return self._slide_fn()(v) + self.B * v
+        g = self.fc + (self.fs - self.fc) * math.exp(-(abs(v) / self.vs) ** self.delta)
+        return (g if v > 0.0 else -g) + self.B * v
 
     def steady_state(self, v, x=None):
         v = np.asarray(v, dtype=float)
@@ -345,8 +363,10 @@ class LuGre(FrictionLaw):
         state; at sliding speeds the force is then the steady-state curve
         exactly.  ``"dcmotor"``: the state at the start of the step, as
         MuJoCo's built-in ``dcmotor`` LuGre does (offered to compare with
-        it).  Both are first order in the step; ``"advanced"`` was the closer
-        to a tight continuous solution in our tests.
+        it).  Both are first order in the step and within 2 % of each other
+        against a tight continuous solution (canonical set, h = 1e-4:
+        1.69e-5 m and 1.67e-5 m over 2 s); ``"advanced"`` gives the exact
+        steady-state force at sliding speeds whatever the step.
 
     Examples
     --------
@@ -420,6 +440,12 @@ class LuGre(FrictionLaw):
         v = np.asarray(v, dtype=float)
         return self.g(v) * np.sign(v) + self.B * v
 
+    def curve(self, v):
+        if v == 0.0:
+            return 0.0
+        g = self._g(v)
+        return (g if v > 0.0 else -g) + self.B * v
+
     def kernel(self, h, mass, include_viscous=True, ripple=()):
         """Hot-path kernel; ``ripple`` is a list of ``(A, w, phase)`` terms
         ``A sin(w x + phase)`` fused into the same function (see
@@ -462,8 +488,15 @@ class LuGre(FrictionLaw):
                 return (u / s0, u)          # (z in m, the exact internal state)
 
             def set_state(state):
+                # (z,) or (z, u): u is taken verbatim (an exact restore) when it
+                # belongs to this sigma0, else recomputed from z (a law change)
                 nonlocal u
-                u = (float(state[1]) if len(state) > 1 else float(state[0]) * s0) if state else 0.0
+                if not state:
+                    u = 0.0
+                elif len(state) > 1 and abs(state[1] - state[0] * s0) <= 1e-9 * abs(state[1]):
+                    u = float(state[1])
+                else:
+                    u = float(state[0]) * s0
             return Kernel(fn, get_state, set_state)
         if delta == 2.0:
             def gfun(v):
@@ -563,6 +596,9 @@ class Ripple(FrictionLaw):
             out = out + a * np.sin(k * w * x + p)
         return out
 
+    def curve(self, v):
+        return 0.0          # position-dependent only: no velocity curve
+
     def terms(self) -> list:
         """The non-zero harmonics as ``(A_k, 2 pi k / pitch, phase_k)``."""
         w = 2.0 * math.pi / self.pitch
@@ -632,6 +668,9 @@ class FrictionSum(FrictionLaw):
             if isinstance(law, LuGre):
                 return law.update(x, v, z, h)
         return z
+
+    def curve(self, v):
+        return sum(law.curve(v) for law in self.laws)
 
     def steady_state(self, v, x=None):
         out = 0.0

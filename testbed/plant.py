@@ -162,6 +162,7 @@ class Axis:
                  velocity_filter=None, noise=None, seed=None, stroke="default",
                  integrator: str | None = None):
         d0 = defaults
+        self._xml, self._defaults = xml, defaults
         self.kind = kind
         self.mass = _positive("mass", d0["mass"] if mass is None else mass)
         self.force_constant = _positive(
@@ -204,9 +205,11 @@ class Axis:
         else:
             noise = None
         self.noise = noise
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, Integral)
-                                 or seed < 0):
-            raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, Integral):
+                raise TypeError(f"seed must be a non-negative integer or None, got {seed!r}")
+            if seed < 0:
+                raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
         self.seed = seed
         self.stroke = _positive("stroke", d0["stroke"] if stroke == "default" else stroke,
                                 allow_none=True)
@@ -218,12 +221,77 @@ class Axis:
         if load is not None and not callable(load):
             raise TypeError(f"load must be a callable (t, x, v) -> F_ext or None, got {load!r}")
         self.load = load
+        self._integrator = integrator
         self._build_model(xml, integrator)
         self._closed = False
         self._broken = None
         self._rng = np.random.default_rng(seed) if noise else None
         self._build_callback()
         self.reset()
+        self._frozen = True
+
+    #: attributes compiled into the hot path: fixed once the axis is built
+    _FIXED = frozenset({
+        "kind", "mass", "force_constant", "force_constant_nominal", "mass_nominal",
+        "current_limit", "timestep", "control_period", "encoder_resolution",
+        "velocity_filter", "noise", "seed", "stroke", "friction", "load", "model", "data"})
+
+    def __setattr__(self, name, value):
+        if name in self._FIXED and self.__dict__.get("_frozen", False):
+            hint = "axis.set_friction(law)" if name == "friction" else f"axis.replace({name}=...)"
+            raise AttributeError(f"{name} is fixed when the axis is built (the hot path is "
+                                 f"compiled from it); use {hint} instead")
+        object.__setattr__(self, name, value)
+
+    def config(self) -> dict:
+        """The keyword overrides that rebuild this axis (see :meth:`replace`)."""
+        return {"mass": self.mass, "force_constant": self.force_constant,
+                "force_constant_nominal": self.force_constant_nominal,
+                "mass_nominal": self.mass_nominal, "current_limit": self.current_limit,
+                "friction": self.friction, "load": self.load, "timestep": self.timestep,
+                "control_period": self.control_period,
+                "encoder_resolution": self.encoder_resolution,
+                "velocity_filter": self.velocity_filter, "noise": self.noise, "seed": self.seed,
+                "stroke": self.stroke, "integrator": self._integrator}
+
+    def replace(self, **changes) -> "Axis":
+        """A new axis of the same kind with this one's configuration and ``changes``.
+
+        Examples
+        --------
+        >>> import testbed as tb
+        >>> loaded = tb.LinearStage().replace(load=lambda t, x, v: 1.0)
+        """
+        cfg = self.config()
+        unknown = set(changes) - set(cfg)
+        if unknown:
+            raise TypeError(f"unknown axis parameter(s) {sorted(unknown)}; "
+                            f"allowed: {sorted(cfg)}")
+        cfg.update(changes)
+        if type(self) is Axis:
+            return Axis(self._xml, self._defaults, self.kind, **cfg)
+        return type(self)(**cfg)
+
+    def set_friction(self, law: FrictionLaw) -> None:
+        """Change the friction law between control periods (e.g. lubricant warming).
+
+        The internal state (the LuGre bristle deflection z) carries over when
+        the new law has the same structure as the old (same law types in the
+        same order); otherwise it starts at zero.  The viscous part goes to
+        the joint damping as at construction.  Costs tens of microseconds:
+        call it every few control periods, not every physics step.
+        """
+        if not isinstance(law, FrictionLaw):
+            raise TypeError(f"friction must be a testbed.friction law, got {law!r}")
+        same = _structure(law) == _structure(self.friction)
+        old_state = self._kernel.get_state()
+        hot_state = self._hot.get_state()
+        object.__setattr__(self, "friction", law)
+        self.model.dof_damping[0] = law.viscous
+        self._build_callback()
+        self._hot.set_state(hot_state)
+        if same:
+            self._kernel.set_state(old_state)
 
     # ---------------------------------------------------------------- model
 
@@ -289,7 +357,7 @@ class Axis:
         self._chain = [None]
         self._hot = _hot_path(self, self._kernel.fn, self._chain)
         self._callback = self._hot.callback
-        self.step = self._hot.step          # the per-period function, see Axis.step
+        self._step = self._hot.step
         self._qpos = memoryview(self.data.qpos)
         self._qvel = memoryview(self.data.qvel)
 
@@ -355,7 +423,7 @@ class Axis:
             x = round(x / res) * res
         return x
 
-    def step(self, current: float) -> Sample:  # replaced per instance by the hot path
+    def step(self, current: float) -> Sample:
         """Hold ``current`` (A) for one control period and return the new sample.
 
         The current is clipped at ``current_limit``.  Raises ``ValueError`` for
@@ -363,11 +431,11 @@ class Axis:
         propagates unchanged; the axis then refuses to step until
         :meth:`restore` or :meth:`reset`.
 
-        This is the per-period hot path (1e3 calls per simulated second): each
-        axis binds a closure built by ``_hot_path`` with plain float math and no
-        allocation beyond the returned sample.
+        This is the per-period hot path (1e3 calls per simulated second): the
+        work is done by a closure built by ``_hot_path``, with plain float math
+        and no allocation beyond the returned sample.
         """
-        return self._hot.step(current)
+        return self._step(current)
 
     def _refuse(self):
         if self._closed:
@@ -429,6 +497,11 @@ class Axis:
     def __repr__(self):
         return (f"{type(self).__name__}(mass={self.mass:g}, force_constant={self.force_constant:g}, "
                 f"current_limit={self.current_limit}, friction={self.friction!r})")
+
+
+def _structure(law: FrictionLaw) -> tuple:
+    laws = law.laws if hasattr(law, "laws") else (law,)
+    return tuple(type(x).__name__ for x in laws)
 
 
 class _HotPath(NamedTuple):
@@ -495,7 +568,10 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
 
     def step(current):
         nonlocal f_motor, xm_prev, v_est, cur, sat, t_last
-        i = float(current)
+        try:
+            i = float(current)
+        except (TypeError, ValueError):
+            raise TypeError(f"current must be a finite number in A, got {current!r}") from None
         if i - i != 0.0:      # NaN or inf, in one comparison
             raise ValueError(f"current must be finite, got {current!r}")
         if axis._broken is not None or axis._closed:

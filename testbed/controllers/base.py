@@ -38,11 +38,15 @@ def _scalar(y):
 def model_function(model, name="friction_model"):
     """Scalar function ``v -> F_mdl(v)`` (N or N m) of a friction model object.
 
-    A friction law's static curve ``steady_state(v)`` is used when present,
-    else ``model(v)`` (a fitted fuzzy model); None gives None.
+    A friction law's scalar static curve ``curve(v)`` is used when present
+    (plain float math, ~1 us), then ``steady_state(v)``, else ``model(v)``
+    (a fitted fuzzy model); None gives None.
     """
     if model is None:
         return None
+    curve = getattr(model, "curve", None)
+    if callable(curve):
+        return curve
     ss = getattr(model, "steady_state", None)
     if callable(ss):
         return lambda v: _scalar(ss(v))
