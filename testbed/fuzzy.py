@@ -43,6 +43,7 @@ _TRAININGS = ("hybrid", "robust", None)
 _GRID_POINTS = 200          # points of an action curve used for relevance and LLPs
 _HUBER_K = 1.345            # Huber tuning constant (95 % efficiency at the normal law)
 _BISQUARE_C = 4.685         # Tukey bisquare constant (95 % efficiency at the normal law)
+_LOCAL_CAP = 0.5          # SIFM rule width cap, times |x_k| (see _sifm_matrix)
 
 
 class NotFittedError(ValueError, AttributeError):
@@ -108,10 +109,22 @@ def default_width(x_in):
     return float(np.clip(8.0 * span / x_in.size, span / 200.0, span / 10.0))
 
 
-def _sifm_matrix(x_in, grid, a, b):
-    """Matrix W with action curve c(grid) = W @ f (eqs 11-12 are linear in f)."""
+def _sifm_matrix(x_in, grid, a, b, local=False):
+    """Matrix W with action curve c(grid) = W @ f (eqs 11-12 are linear in f).
+
+    ``local=True`` caps each rule's width at ``|x_k| / 2`` (``a`` at ``x_k = 0``),
+    so that a rule acts only where ``x / x_k`` stays near 1: its consequent
+    through the origin, ``f_k x / x_k``, is then never evaluated at many times
+    its own sample.  Without the cap, on real-plant data (velocity levels
+    spaced geometrically down to a few ``a``, positions straddling the encoder
+    zero) the few samples nearest the origin are amplified up to ``x / x_k``
+    times across a wide band and dominate the curve (measured on the
+    reference stage: a 7 N action curve over 2 N of friction).
+    """
     x_in = np.asarray(x_in, dtype=float)
     grid = np.asarray(grid, dtype=float)
+    if local:
+        a = np.where(x_in != 0.0, np.minimum(a, _LOCAL_CAP * np.abs(x_in)), a)[None, :]
     phi = _bell((grid[:, None] - x_in[None, :]) / a, b)
     nz = x_in != 0.0
     # consequent p_k x = f_k x / x_k, or q_k = f_k at x_k = 0
@@ -219,8 +232,8 @@ def _side_grid(vals):
     return np.linspace(lo, hi, _GRID_POINTS)
 
 
-def _velocity_curves(v, f, a, b):
-    """Per-direction SIFM matrices on grids and at the samples."""
+def _velocity_curves(v, f, a, b, local=False):
+    """Per-direction SIFM matrices on grids (``local``: see :func:`_sifm_matrix`)."""
     out = {}
     for side, idx in _velocity_sides(v).items():
         if idx.size < 2 or np.ptp(v[idx]) == 0.0:
@@ -228,7 +241,7 @@ def _velocity_curves(v, f, a, b):
         vi = v[idx]
         ai = default_width(vi) if a is None else a
         grid = _side_grid(vi)
-        out[side] = (idx, grid, _sifm_matrix(vi, grid, ai, b), ai)
+        out[side] = (idx, grid, _sifm_matrix(vi, grid, ai, b, local=local), ai)
     return out
 
 
@@ -248,7 +261,12 @@ def relevance(data, seed=0, *, a=None, b=None, shuffles=50, quantile=0.99, fract
     residual ``f - c_v(v)`` once the velocity action curve is removed, so that
     a sampling in which position and velocity are correlated (a sine
     trajectory) does not make position look relevant; for independent x and v
-    this is the paper's test.
+    this is the paper's test.  Here (and in :class:`FuzzyFrictionModel`) each
+    SIFM rule's width is capped at ``|x_k| / 2``, so that the consequent
+    through the origin is only used near its own sample; otherwise samples
+    close to ``x = 0`` (slow velocity levels, positions near the encoder zero)
+    are amplified across the curve and decide the test.  (The model's
+    velocity LLPs still start from the uncapped SIFM of eq 12.)
 
     Parameters
     ----------
@@ -305,7 +323,7 @@ def _relevance_core(data, seed, a, b, shuffles, quantile, fraction):
     floor = float(fraction * (q[1] - q[0]))
 
     # velocity, per direction
-    vc = _velocity_curves(v, f, a, b)
+    vc = _velocity_curves(v, f, a, b, local=True)
     if not vc:
         raise ValueError("data.v must hold at least 2 distinct non-zero values in one direction, "
                          f"got {np.unique(v[v != 0]).size} distinct non-zero value(s)")
@@ -329,7 +347,7 @@ def _relevance_core(data, seed, a, b, shuffles, quantile, fraction):
         out["position"] = Relevance("position", 0.0, 0.0, floor, False)
         return out, vc, resid
     ax = default_width(x) if a is None else a
-    Wx = _sifm_matrix(x, np.linspace(x.min(), x.max(), _GRID_POINTS), ax, b)
+    Wx = _sifm_matrix(x, np.linspace(x.min(), x.max(), _GRID_POINTS), ax, b, local=True)
     spread_x = float(_spread(Wx @ resid))
     null_x = float(np.quantile(_spread(Wx @ resid[perms]), quantile))
     out["position"] = Relevance("position", spread_x, null_x, floor,
@@ -837,7 +855,9 @@ class FuzzyFrictionModel:
             delta = float(self.delta)
         sifm_b = 2.0 if self.b is None else float(self.b)
 
-        rel, vc, resid = _relevance_core(data, self.seed, self.a, sifm_b, 50, 0.99, 0.05)
+        rel, _vc_local, resid = _relevance_core(data, self.seed, self.a, sifm_b, 50, 0.99, 0.05)
+        # the velocity LLPs start from the paper's SIFM (eq 12, uncapped widths)
+        vc = _velocity_curves(v_all, f_all, self.a, sifm_b)
         use_position = rel["position"].relevant
 
         # action curves and LLPs per direction
@@ -856,7 +876,7 @@ class FuzzyFrictionModel:
         if use_position:
             ax = default_width(x_all) if self.a is None else self.a
             grid = np.linspace(x_all.min(), x_all.max(), _GRID_POINTS)
-            curve = _sifm_matrix(x_all, grid, ax, sifm_b) @ resid
+            curve = _sifm_matrix(x_all, grid, ax, sifm_b, local=True) @ resid
             curves["position"] = (grid, curve)
             pieces = self._llps(grid, curve, delta, x_all)
             llps[("position", 0)] = pieces
