@@ -1,0 +1,503 @@
+"""The paper's headline study (section 5) on one axis: shared by ``linear-paper``/``rotary-paper``.
+
+Pipeline (everything through the drive's currents and encoder samples):
+
+1. force-constant calibration against a known load
+   (:func:`testbed.identification.calibrate_force_constant`);
+2. observer-based acquisition of ~300 (x, v, f) triples in **true** newtons
+   (the calibrated phi converts the thrust), a robust static Stribeck fit
+   for the PID design and the summary;
+3. the fuzzy model :func:`testbed.build_fuzzy_model` (LLP accuracy ``delta``
+   = 2.5 % of the identified Coulomb level);
+4. closed-loop runs from ``x(0) = 0`` on the paper's sine, current limit as the
+   axis has it (1 A), each controller told the *nominal* force constant and
+   mass (a 20 % error in ``m_o = m / phi``).
+
+Units.  The controllers build ``xi = F_mdl / phi_N``.  With the model in true
+newtons, ``k * F_mdl / phi_N = F / phi`` gives the ideal ``k* = phi_N / phi``
+(0.833 on the stage), so the nominal start ``k(0) = 1`` is 20 % off, like
+``m_o(0) = m_N / phi_N`` against the true ``m / phi``: the paper's "about 20 %
+error in the starting m_o and k".  (A model in nominal newtons would make
+``k* = 1`` and leave no error to adapt.)
+
+Runs (names are the keys of ``summary["runs"]``):
+
+* ``backstepping-fuzzy`` - (28) + (33c), desired regressor: the paper's
+  configuration;
+* ``backstepping-fuzzy-27a`` - one parameter (27) with law (33a);
+* ``backstepping-fuzzy-29b`` - 2m+1 parameters (29) with law (33b) (leakage
+  ``delta`` set so that ``delta * max Gamma_jj`` = :data:`LEAK_RATE_B`);
+* ``backstepping-literal`` - the paper's configuration with the literal
+  regressor of eq (24) (velocity-estimate noise in xi);
+* ``backstepping-no-model`` - (28) + (33c) with ``F_mdl = 0``;
+* ``pid`` - PID from :meth:`testbed.PID.design` at the crossover of the
+  backstepping loop's linear part (``k2 s + k1 k2 + 1`` on the nominal plant);
+* ``pid-fuzzy-ff`` - the same PID plus the fuzzy model as feedforward
+  (divided by the *calibrated* phi: the best a fixed controller can do with
+  the identification's information - the fair baseline).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import plant
+from ..controllers import PID, AdaptiveBackstepping
+from ..fuzzy import build_fuzzy_model
+from ..identification import acquire, calibrate_force_constant, fit_static
+from ..output import save_figure, write_json, write_npz
+from ..parameters import LINEAR_STAGE, PAPER_SINE_LINEAR, PAPER_SINE_ROTARY, ROTARY_AXIS
+from ..simulate import simulate
+from ..trajectories import Sine
+from .common import print_table
+
+__all__ = ["AxisStudy", "LINEAR", "ROTARY", "add_arguments", "identify", "backstepping_bandwidth",
+           "make_controllers", "run_study", "RUN_ORDER"]
+
+DEFAULT_DURATION = 40.0
+DEFAULT_SETTLE = 10.0
+
+#: Run order: the paper's configuration first.
+RUN_ORDER = ("backstepping-fuzzy", "backstepping-fuzzy-27a", "backstepping-fuzzy-29b",
+             "backstepping-literal", "backstepping-no-model", "pid", "pid-fuzzy-ff")
+
+#: Leakage of law (33b): delta is chosen so that the fastest leak rate delta * Gamma_jj
+#: is this, 1/s - slow against the adaptation, so the bias it puts on A_hat stays small.
+#: (A fixed delta = 1e-3 with Gamma_m ~ 1e3 leaks m_o at ~1 1/s: measured m_o -> -0.1.)
+LEAK_RATE_B = 0.01
+
+
+@dataclass(frozen=True)
+class AxisStudy:
+    """Configuration of the study on one axis (experiment design choices, not plant data).
+
+    Attributes
+    ----------
+    kind : str
+        "linear" or "rotary".
+    axis_class : type
+        :class:`testbed.LinearStage` or :class:`testbed.RotaryAxis`.
+    parameters : mapping
+        The axis' reference parameters (:mod:`testbed.parameters`).
+    sine : tuple
+        Reference ``(amplitude m|rad, omega rad/s, phase rad)``.
+    k1 : float
+        Backstepping gain of eq (20), 1/s.
+    k2 : float
+        Backstepping gain of eq (30), A s/m (A s/rad).
+    adaptation_time : float
+        s; ``Gamma_jj = k2 / (adaptation_time s_j^2)``, ``s_j`` the RMS of the
+        desired regressor's component j over the reference.
+    known_force : float
+        Calibration load, N (N m).
+    calibration_speeds : tuple
+        Calibration plateau speeds, m/s (rad/s).
+    unit, error_unit, error_scale : str, str, float
+        Position unit, the unit errors are printed in and the factor to it.
+    """
+
+    kind: str
+    axis_class: type
+    parameters: object
+    sine: tuple
+    k1: float
+    k2: float
+    adaptation_time: float
+    known_force: float
+    calibration_speeds: tuple
+    unit: str
+    error_unit: str
+    error_scale: float
+    notes: tuple = field(default=())
+
+    @property
+    def encoder_resolution(self):
+        return float(self.parameters["encoder_resolution"])
+
+    def reference(self):
+        a, w, ph = self.sine
+        return Sine(a, w, ph)
+
+    def new_axis(self, seed=0):
+        return self.axis_class(seed=seed)
+
+
+#: Reference stage: k1 = 200 1/s, k2 = 80 A s/m (error poles ~200 and ~k2/m_o = 384 1/s;
+#: the 1 mm/s velocity quantisation gives k2 * 1e-3 = 0.08 A of current noise).
+LINEAR = AxisStudy(
+    kind="linear", axis_class=plant.LinearStage, parameters=LINEAR_STAGE,
+    sine=PAPER_SINE_LINEAR, k1=200.0, k2=80.0, adaptation_time=2.0,
+    known_force=4.0, calibration_speeds=(0.1,),
+    unit="m", error_unit="um", error_scale=1e6)
+
+#: Reference rotary axis: k2 scaled with m_o (~0.005 A s^2/rad) to the same error
+#: dynamics; the 0.096 rad/s velocity quantisation limits it (k2 * 0.096 A of noise).
+ROTARY = AxisStudy(
+    kind="rotary", axis_class=plant.RotaryAxis, parameters=ROTARY_AXIS,
+    sine=PAPER_SINE_ROTARY, k1=200.0, k2=1.0, adaptation_time=2.0,
+    known_force=0.02, calibration_speeds=(1.0,),
+    unit="rad", error_unit="counts", error_scale=65536 / (2.0 * math.pi))
+
+
+def add_arguments(parser):
+    """The study's own option: ``--settle``."""
+    parser.add_argument("--settle", type=float, default=DEFAULT_SETTLE,
+                        help=f"start of the metrics window, s (default {DEFAULT_SETTLE:g}; "
+                             f"half the duration if that is shorter)")
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="closed-loop runs in parallel processes (default 2; 1: in turn)")
+
+
+def _log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+# ----------------------------------------------------------------------------- identification
+def identify(study: AxisStudy, seed=0, n=300):
+    """Calibrate phi, acquire ``n`` triples (true newtons), fit Stribeck, build the fuzzy model.
+
+    Parameters
+    ----------
+    study : AxisStudy
+    seed : int
+        Seed of the axis and of the acquisition's sampling.
+    n : int
+        Number of triples.
+
+    Returns
+    -------
+    dict
+        ``calibration``, ``data``, ``fit`` (StribeckFit), ``model``
+        (FuzzyFrictionModel) and ``summary`` (JSON-ready).
+    """
+    t0 = time.perf_counter()
+    cal = calibrate_force_constant(study.new_axis(seed), study.known_force,
+                                   speeds=list(study.calibration_speeds), hold=0.5)
+    data = acquire(study.new_axis(seed), force_constant=cal.phi, n=n, seed=seed)
+    fit = fit_static(data)
+    delta = 0.025 * abs(fit.fc)
+    model = build_fuzzy_model(data, delta=delta)
+    P = study.parameters
+    summary = {
+        "units": data.units,
+        "force_unit": "N" if study.kind == "linear" else "N m",
+        "force_constant_calibrated": cal.phi,
+        "force_constant_nominal": P["force_constant_nominal"],
+        "force_constant_true": P["force_constant"],
+        "known_force": study.known_force,
+        "n_triples": len(data),
+        "static_fit": {k: float(v) for k, v in fit.params().items()},
+        "static_fit_rms": float(fit.rms),
+        "true_static": {k: P[k] for k in ("fc", "fs", "vs", "B", "delta")},
+        "fuzzy_delta": delta,
+        "fuzzy_rules": int(model.rules),
+        "fuzzy_rules_per_direction": list(model.rules_per_direction),
+        "fuzzy_inputs": list(model.inputs),
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    return {"calibration": cal, "data": data, "fit": fit, "model": model, "summary": summary}
+
+
+# ----------------------------------------------------------------------------- controllers
+def backstepping_bandwidth(k1, k2, mass, force_constant, B=0.0):
+    """Gain crossover (Hz) of the backstepping loop's linear part on ``phi / (m s^2 + B s)``.
+
+    With the friction and inertia terms cancelled by ``D_hat``, eq (30) acts on
+    the position error as ``i = k2 de1/dt + (k1 k2 + 1) e1``, a PD; the
+    crossover solves ``|L(j w)| = 1``.
+
+    Parameters
+    ----------
+    k1 : float
+        1/s.
+    k2 : float
+        A s/m.
+    mass : float
+        kg (kg m^2).
+    force_constant : float
+        N/A (N m/A).
+    B : float
+        N s/m (N m s/rad).
+
+    Returns
+    -------
+    float
+        Hz.
+    """
+    from scipy.optimize import brentq
+
+    def mag(w):
+        s = 1j * w
+        return abs((k2 * s + k1 * k2 + 1.0) * force_constant / (mass * s * s + B * s)) - 1.0
+
+    return brentq(mag, 1e-3, 1e6) / (2.0 * math.pi)
+
+
+class _Scaled:
+    """``model(v) * factor``: a friction model converted to other force units."""
+
+    def __init__(self, model, factor):
+        self.model, self.factor = model, float(factor)
+
+    def __call__(self, v):
+        return self.model(v) * self.factor
+
+
+def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RUN_ORDER):
+    """The study's controllers.
+
+    Parameters
+    ----------
+    study : AxisStudy
+    model : FuzzyFrictionModel
+        Fitted, in true newtons (N m).
+    B_fit : float
+        Identified viscous coefficient, N s/m (N m s/rad): the PID design's plant.
+    phi_calibrated : float
+        Calibrated force constant, N/A (N m/A): the feedforward's divisor.
+    which : sequence of str
+        Run names (see :data:`RUN_ORDER`).
+
+    Returns
+    -------
+    dict, float
+        name -> (controller, one-line description); the backstepping loop's
+        crossover (Hz) the PID is designed for.
+    """
+    P = study.parameters
+    h = P["control_period"]
+    phiN, mN = P["force_constant_nominal"], P["mass_nominal"]
+    lim = P["current_limit"]
+    ref = study.reference()
+    common = dict(period=h, force_constant_nominal=phiN, mass_nominal=mN, current_limit=lim,
+                  regressor_scale=ref, adaptation_time=study.adaptation_time)
+
+    def bs(**kw):
+        args = dict(common, structure="2", law="c", friction_model=model)
+        args.update(kw)
+        c = AdaptiveBackstepping(study.k1, study.k2, **args)
+        if args["law"] == "b":
+            args["delta"] = LEAK_RATE_B / float(np.max(c.gamma))
+            c = AdaptiveBackstepping(study.k1, study.k2, **args)
+        return c
+
+    out = {}
+    builders = {
+        "backstepping-fuzzy": (lambda: bs(), "(28) + (33c), desired regressor [paper]"),
+        "backstepping-fuzzy-27a": (lambda: bs(structure="1", law="a"),
+                                   "(27) + (33a), one parameter"),
+        "backstepping-fuzzy-29b": (lambda: bs(structure="2m+1", law="b"),
+                                   "(29) + (33b), 2m+1 parameters"),
+        "backstepping-literal": (lambda: bs(regressor="literal"),
+                                 "(28) + (33c), literal regressor (24)"),
+        "backstepping-no-model": (lambda: bs(friction_model=None), "(28) + (33c), F_mdl = 0"),
+    }
+    fc_hz = backstepping_bandwidth(study.k1, study.k2, mN, phiN, B_fit)
+
+    def pid(ff):
+        kw = dict(crossover_hz=fc_hz, phase_margin_deg=60.0, period=h, output_limit=lim)
+        if ff:
+            # feedforward current F_mdl (true N) / calibrated phi: the PID divides by
+            # phi_N, so hand it the model in nominal newtons (times phi_N / phi_cal)
+            kw.update(feedforward=_Scaled(model, phiN / phi_calibrated))
+        return PID.design(mN, phiN, B_fit, **kw)
+
+    builders["pid"] = (lambda: pid(False), f"PID.design, crossover {fc_hz:.1f} Hz, PM 60 deg")
+    builders["pid-fuzzy-ff"] = (lambda: pid(True), "the same PID + fuzzy feedforward")
+    for name in which:
+        make, desc = builders[name]
+        out[name] = (make(), desc)
+    return out, fc_hz
+
+
+# ----------------------------------------------------------------------------- the study
+def _saturated_fraction(run, study, window):
+    """Fraction of periods at the current limit: clipped by the drive or by the controller.
+
+    (The controllers clip their own command to the limit, so the drive's flag alone
+    would read 0.)
+    """
+    lim = study.parameters["current_limit"]
+    sat = run.saturated[window]
+    if lim is not None:
+        sat = sat | (np.abs(run.command[window]) >= lim * (1.0 - 1e-12))
+    return float(np.mean(sat)) if sat.size else None
+
+
+def _run_summary(name, run, controller, desc, study):
+    m = run.metrics()
+    q = study.encoder_resolution
+    rec = {
+        "controller": desc,
+        "rms_error": m["rms_error"], "max_error": m["max_error"],
+        "rms_error_counts": m["rms_error"] / q, "max_error_counts": m["max_error"] / q,
+        "rms_current": m["rms_current"], "max_current": m["max_current"],
+        "max_current_whole_run": float(np.max(np.abs(run.current))) if len(run) else None,
+        "saturated_fraction": _saturated_fraction(run, study, run.t >= run.settle),
+        "saturated_fraction_whole_run": _saturated_fraction(run, study, slice(None)),
+        "parameter_names": list(getattr(controller, "parameter_names", ()) or ()) or None,
+        "parameters_final": m["parameters_final"],
+        "parameters_ideal": m["parameters_ideal"],
+        "parameters_initial": (None if not hasattr(controller, "initial")
+                               else controller.initial),
+        "diverged": m["diverged"],
+        "wall_time_s": run.wall_time,
+    }
+    if isinstance(controller, AdaptiveBackstepping):
+        rec["gains"] = {"k1": controller.k1, "k2": controller.k2,
+                        "gamma": controller.gamma, "delta": controller.delta}
+    if isinstance(controller, PID):
+        rep = controller.design_report
+        rec["crossover_hz"] = rep["crossover_hz"]
+        rec["phase_margin_deg"] = rep["phase_margin_deg"]
+        rec["gain_margin_db"] = rep["gain_margin_db"]
+        rec["gains"] = {k: rep[k] for k in ("kp", "ki", "kd", "tau")}
+    return rec
+
+
+def _fmt_params(rec):
+    names, fin, ide = rec["parameter_names"], rec["parameters_final"], rec["parameters_ideal"]
+    if fin is None:
+        return "-"
+    fin = np.asarray(fin, float)
+    ide = None if ide is None else np.asarray(ide, float)
+    shown = names if len(names) <= 3 else names[:1]
+    parts = []
+    for j, nm in enumerate(shown):
+        if ide is None:
+            parts.append(f"{nm}={fin[j]:.4g}")
+        elif ide[j] == 0.0:
+            parts.append(f"{nm}={fin[j]:.4g} (ideal n/a: xi_{j} = 0)")
+        else:
+            parts.append(f"{nm}={fin[j]:.4g} (ideal {ide[j]:.4g}, {100 * (fin[j] / ide[j] - 1):+.1f} %)")
+    if len(shown) < len(names) and ide is not None:
+        rest = slice(len(shown), None)
+        dev = np.max(np.abs(fin[rest] - ide[rest])) / max(np.max(np.abs(ide[rest])), 1e-300)
+        parts.append(f"theta ({len(names) - len(shown)}): max|dev| {100 * dev:.0f} % of max|theta*|")
+    return "; ".join(parts)
+
+
+def _one_run(spec, name):
+    """Build the controller ``name`` afresh and run it; returns (name, Run, wall s)."""
+    import warnings
+
+    from ..fuzzy import FuzzyFrictionModel
+
+    study, model_json, B_fit, phi_cal, duration, settle, seed = spec
+    model = FuzzyFrictionModel.from_json(model_json)
+    (c, _), = make_controllers(study, model, B_fit, phi_cal, which=(name,))[0].values()
+    axis = study.new_axis(seed)
+    axis.reset(x=0.0, v=0.0)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # divergence is in run.diverged
+        run = simulate(axis, c, study.reference(), duration, settle=settle, progress=False,
+                       max_error=4.0 * study.sine[0])
+    return name, run, time.perf_counter() - t0
+
+
+_SPEC = None
+
+
+def _run_worker(name):
+    return _one_run(_SPEC, name)
+
+
+def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
+    """Identification, every run of ``which``, table, npz, figures; returns the summary."""
+    out = args.out
+    duration = float(args.duration)
+    settle = float(getattr(args, "settle", DEFAULT_SETTLE))
+    if not 0.0 <= settle:
+        raise SystemExit(f"--settle must be >= 0 s, got {settle}")
+    settle_used = settle if settle < duration else 0.5 * duration
+
+    _log(f"[{scenario}] identification: calibration + acquisition (300 triples) + fuzzy model")
+    ident = identify(study, seed=args.seed)
+    _log(f"[{scenario}] identification done: phi = {ident['calibration'].phi:.5g}, "
+         f"{ident['summary']['fuzzy_rules']} rules ({ident['summary']['wall_time_s']:.1f} s wall)")
+    d = ident["data"]
+    write_npz(out / "identification.npz", x=d.x, v=d.v, f=d.f)
+    write_json(out / "fuzzy_model.json", json.loads(ident["model"].to_json()))
+
+    spec = (study, ident["model"].to_json(), float(ident["fit"].B),
+            float(ident["calibration"].phi), duration, settle_used, args.seed)
+    ctrls, fc_hz = make_controllers(study, ident["model"], ident["fit"].B,
+                                    ident["calibration"].phi, which=which)
+    jobs = max(1, min(int(getattr(args, "jobs", 1) or 1), len(which)))
+    runs, recs = {}, {}
+
+    def done(name, run, wall):
+        run.save_npz(out / f"{name}.npz")
+        c, desc = ctrls[name]
+        runs[name] = run
+        recs[name] = r = _run_summary(name, run, c, desc, study)
+        _log(f"[{scenario}] {name}: {wall:.1f} s wall, RMS "
+             f"{r['rms_error'] * study.error_scale:.3g} {study.error_unit}"
+             + (f"  DIVERGED: {run.diverged}" if run.diverged else ""))
+
+    if jobs == 1:
+        for name in which:
+            done(*_one_run(spec, name))
+    else:
+        import multiprocessing as mp
+        global _SPEC
+        _SPEC = spec       # inherited by the forked workers (the study is not picklable)
+        try:
+            with mp.get_context("fork").Pool(jobs) as pool:
+                for name, run, wall in pool.imap(_run_worker, which):
+                    done(name, run, wall)
+        finally:
+            _SPEC = None
+    runs = {n: runs[n] for n in which}
+    recs = {n: recs[n] for n in which}
+
+    s = study.error_scale
+    amp = study.sine[0]
+    rows = [(name, r["rms_error"] * s, r["max_error"] * s, r["rms_current"],
+             r["max_current_whole_run"], r["saturated_fraction"], _fmt_params(r))
+            for name, r in recs.items()]
+    print(f"\n{scenario}: {study.kind} axis, x_d = {amp:g} sin({study.sine[1]:g} t + "
+          f"{study.sine[2]:.4g}) {study.unit}, {duration:g} s, metrics after {settle_used:g} s; "
+          f"backstepping k1 = {study.k1:g} 1/s, k2 = {study.k2:g} A s/{study.unit}; "
+          f"PID crossover {fc_hz:.1f} Hz")
+    print_table(rows, ["controller", f"RMS err [{study.error_unit}]",
+                       f"max err [{study.error_unit}]", "RMS i [A]", "max|i| [A]", "sat frac",
+                       "params final (ideal)"], floatfmt=".3g")
+
+    if not args.no_plots:
+        from ..plots import tracking
+        lim = study.parameters["current_limit"]
+        fig = tracking.paper_figures(runs["backstepping-fuzzy"] if "backstepping-fuzzy" in runs
+                                     else next(iter(runs.values())),
+                                     error_scale=s, error_unit=study.error_unit,
+                                     current_limit=lim, settle=settle_used,
+                                     encoder_resolution=study.encoder_resolution,
+                                     title=f"{scenario}: backstepping (28) + (33c), fuzzy model")
+        save_figure(fig, out / "fig5-8_backstepping-fuzzy.png")
+        fig = tracking.comparison(runs, error_scale=s, error_unit=study.error_unit,
+                                  settle=settle_used, title=f"{scenario}: all controllers")
+        save_figure(fig, out / "comparison.png")
+
+    return {
+        "scenario": scenario,
+        "axis": study.kind,
+        "units": {"position": study.unit, "error": study.unit, "current": "A",
+                  "printed_error": study.error_unit},
+        "reference": {"amplitude": amp, "omega": study.sine[1], "phase": study.sine[2],
+                      "x0": 0.0},
+        "duration_s": duration,
+        "settle_s": settle_used,
+        "encoder_resolution": study.encoder_resolution,
+        "current_limit": study.parameters["current_limit"],
+        "backstepping": {"k1": study.k1, "k2": study.k2, "adaptation_time": study.adaptation_time,
+                         "equivalent_crossover_hz": fc_hz},
+        "identification": ident["summary"],
+        "runs": recs,
+    }
