@@ -232,7 +232,13 @@ class AdaptiveBackstepping(Controller):
                 X = np.column_stack([a, np.array([np.asarray(self._zeta(float(u)), float).ravel()
                                                   for u in vr]) / phiN])
             s = np.sqrt(np.mean(X ** 2, axis=0))
+            # a component that is identically zero over the reference (no friction
+            # model: xi_k = 0) gets the crude size rule instead of a floor far below
+            # the others - that floor gave Gamma_jj ~ 1e6 x the rest, and the leakage
+            # of (33b, c) then made the forward-Euler update of A_j blow up.
+            zero = s == 0.0
             s = np.maximum(s, 1e-3 * max(float(s.max()), 1e-300))
+            s[zero] = 0.1 / np.maximum(np.abs(np.asarray(sizes, dtype=float)[zero]), 1e-12)
         else:
             try:
                 s = np.asarray(scale, dtype=float).ravel()
