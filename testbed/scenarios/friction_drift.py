@@ -1,0 +1,381 @@
+"""Friction drift (lubricant warming): adaptive versus fixed-gain compensation.
+
+The reference stage is identified cold (force-constant calibration,
+observer-based acquisition, fuzzy model: :func:`testbed.scenarios.paper.identify`).
+Then, while the stage tracks the paper's sine, its lubricant warms up: the
+Coulomb level ``fc``, the viscous ``B`` and - by default - the static level
+``fs`` fall linearly by 30 % over 20 s (from ``--ramp-start``) and stay there
+(:func:`testbed.drift.lubricant_warming` driven by
+:class:`testbed.drift.FrictionDrift`, law updated every 10 ms).
+
+Why ``fs`` scales with ``fc`` (``--static ratio``, the default): the hump
+``fs - fc`` is the boundary/mixed-lubrication part of the same contact and
+``fs / fc`` (1.5 here) is a property of the material pair, so a thinner,
+warmer film lowers it in proportion; and the whole sliding curve then scales
+by one factor, which is exactly what the adaptive ``k`` of structure (28)
+can represent: its ideal value has a clean target ``k*(t) = k*_cold
+factor(t)`` and the study measures the adaptation, not a model-structure
+mismatch.  ``--static difference`` keeps ``fs - fc`` instead (the hump stays,
+the ideal ``k`` becomes a least-squares compromise).  The LuGre bristle
+stiffness/damping, the Stribeck velocity and the (magnetic) force ripple do
+not change.
+
+Runs (keys of ``summary["runs"]``), all told the nominal force constant and mass:
+
+* ``adaptive`` - backstepping (28) + (33c) with the cold fuzzy model, started
+  at the cold identified values ``m_o = m_N / phi_cal``, ``k = phi_N / phi_cal``;
+* ``fixed`` - the same controller, same start, adaptation off (``Gamma``
+  1e-12 times the adaptive one: the estimates move by < 1e-9 in 40 s; the
+  controller has no ``adapt=False`` switch);
+* ``pid-fuzzy-ff`` - the paper study's PID plus the fixed fuzzy feedforward;
+* ``adaptive-no-drift`` - ``adaptive`` on the stage without drift: the floor,
+  and the source of ``k*_cold``.
+
+The ideal ``k`` per window (``--window`` s) is the least-squares solution of
+``D = m_o vd_dot + k_j xi_k`` over the whole run with one ``m_o`` and one
+``k_j`` per window (``D`` the true value of eq 25, unsaturated samples).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import warnings
+
+import numpy as np
+
+from ..controllers import PID, AdaptiveBackstepping
+from ..drift import FrictionDrift, lubricant_warming
+from ..fuzzy import build_fuzzy_model
+from ..identification import acquire, calibrate_force_constant, fit_static
+from ..output import save_figure, write_json
+from ..simulate import simulate
+from . import paper
+from .common import main_for, print_table
+
+NAME = "friction-drift"
+DESCRIPTION = ("lubricant warming (fc, B, fs -30 % in 20 s) on the reference stage: adaptive "
+               "backstepping (28)+(33c) vs fixed gains vs PID + fuzzy feedforward")
+DEFAULT_DURATION = 40.0
+
+RUN_ORDER = ("adaptive", "fixed", "pid-fuzzy-ff", "adaptive-no-drift")
+#: factor on the adaptive Gamma that turns adaptation off in the ``fixed`` run
+FROZEN_GAMMA_FACTOR = 1e-12
+
+
+def add_arguments(parser):
+    """Drift options: --fraction, --ramp, --ramp-start, --static, --every, --settle, --window."""
+    parser.add_argument("--fraction", type=float, default=0.3,
+                        help="relative drop of fc and B (default 0.3)")
+    parser.add_argument("--ramp", type=float, default=20.0,
+                        help="length of the linear drop, s (default 20)")
+    parser.add_argument("--ramp-start", type=float, default=5.0,
+                        help="time the drop starts, s (default 5: a cold phase first)")
+    parser.add_argument("--static", choices=("ratio", "difference"), default="ratio",
+                        help="fs scales with fc (ratio, default) or keeps fs - fc (difference)")
+    parser.add_argument("--every", type=float, default=0.01,
+                        help="friction-law update interval, s (default 0.01)")
+    parser.add_argument("--settle", type=float, default=2.0,
+                        help="start of the metrics window, s (default 2: after the "
+                             "start-up transient from x(0) = 0)")
+    parser.add_argument("--window", type=float, default=2.0,
+                        help="window of the per-window ideal k, s (default 2)")
+
+
+def _log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+# ----------------------------------------------------------------------------- shared helpers
+# Minimal own versions of what testbed.scenarios.paper also does (that file was being
+# written concurrently; the lead may merge these into it).
+def identify_stage(study, seed=0, n=300, delta=None):
+    """Cold identification of ``study``'s axis: phi calibration, acquisition, fits.
+
+    Parameters
+    ----------
+    study : testbed.scenarios.paper.AxisStudy
+    seed : int
+        Seed of the axis and of the acquisition's sampling.
+    n : int
+        Number of (x, v, f) triples.
+    delta : float or None
+        LLP accuracy of the fuzzy model, N; None: 2.5 % of the fitted Coulomb level
+        (the paper study's choice).
+
+    Returns
+    -------
+    dict
+        ``calibration``, ``data`` (true newtons), ``fit`` (StribeckFit), ``model``
+        (FuzzyFrictionModel) and ``summary`` (JSON-ready).
+    """
+    t0 = time.perf_counter()
+    cal = calibrate_force_constant(study.new_axis(seed), study.known_force,
+                                   speeds=list(study.calibration_speeds), hold=0.5)
+    data = acquire(study.new_axis(seed), force_constant=cal.phi, n=n, seed=seed)
+    fit = fit_static(data)
+    delta = 0.025 * abs(fit.fc) if delta is None else float(delta)
+    model = build_fuzzy_model(data, delta=delta)
+    summary = {"units": data.units, "force_constant_calibrated": cal.phi,
+               "n_triples": len(data),
+               "static_fit": {k: float(v) for k, v in fit.params().items()},
+               "fuzzy_delta": delta, "fuzzy_rules": int(model.rules),
+               "wall_time_s": time.perf_counter() - t0}
+    return {"calibration": cal, "data": data, "fit": fit, "model": model, "summary": summary}
+
+
+class ScaledModel:
+    """``model(v) * factor``: a friction model in other force units (N -> nominal N)."""
+
+    def __init__(self, model, factor):
+        self.model, self.factor = model, float(factor)
+
+    def __call__(self, v):
+        return self.model(v) * self.factor
+
+
+def pid_with_feedforward(study, model, B_fit, phi_calibrated):
+    """The paper study's PID (crossover of the backstepping loop) + fixed model feedforward.
+
+    The feedforward current is ``F_mdl(v_ref) / phi_cal``; the PID divides by
+    ``phi_N``, so it gets the model times ``phi_N / phi_cal``.
+    """
+    P = study.parameters
+    phiN, mN = P["force_constant_nominal"], P["mass_nominal"]
+    fc_hz = paper.backstepping_bandwidth(study.k1, study.k2, mN, phiN, B_fit)
+    return PID.design(mN, phiN, B_fit, crossover_hz=fc_hz, phase_margin_deg=60.0,
+                      period=P["control_period"], output_limit=P["current_limit"],
+                      feedforward=ScaledModel(model, phiN / phi_calibrated)), fc_hz
+
+
+# ----------------------------------------------------------------------------- analysis
+def windowed_ideal(run, edges):
+    """Least-squares ``m_o`` (one) and ``k_j`` (one per window) of structure (28).
+
+    Parameters
+    ----------
+    run : testbed.Run
+        A backstepping run (regressor and ``D_true`` recorded).
+    edges : array_like
+        Window edges, s (ascending).
+
+    Returns
+    -------
+    m_o : float
+        A s^2/m.
+    k : ndarray
+        Ideal k per window (NaN where a window has fewer than 10 samples).
+    """
+    edges = np.asarray(edges, float)
+    t = run.t
+    ok = (~run.saturated) & (t >= edges[0]) & (t < edges[-1])
+    ok &= np.all(np.isfinite(run.regressor), axis=1) & np.isfinite(run.D_true)
+    j = np.searchsorted(edges, t, side="right") - 1
+    nwin = len(edges) - 1
+    counts = np.bincount(j[ok], minlength=nwin)[:nwin]
+    use = ok & (counts[np.clip(j, 0, nwin - 1)] >= 10)
+    cols = [w for w in range(nwin) if counts[w] >= 10]
+    X = np.zeros((int(use.sum()), 1 + len(cols)))
+    X[:, 0] = run.regressor[use, 0]
+    jj = j[use]
+    for c, w in enumerate(cols):
+        X[jj == w, 1 + c] = run.regressor[use, 1][jj == w]
+    if X.shape[0] < X.shape[1]:
+        return math.nan, np.full(nwin, math.nan)
+    sol, *_ = np.linalg.lstsq(X, run.D_true[use], rcond=None)
+    k = np.full(nwin, math.nan)
+    k[cols] = sol[1:]
+    return float(sol[0]), k
+
+
+def phase_metrics(run, edges):
+    """RMS/max error (m) and RMS current (A) per phase ``{name: (t0, t1)}``."""
+    out = {}
+    for name, (t0, t1) in edges.items():
+        w = (run.t >= t0) & (run.t < t1)
+        if not np.any(w):
+            out[name] = {"t0": t0, "t1": t1, "rms_error": None, "max_error": None,
+                         "rms_current": None}
+            continue
+        e = run.error[w]
+        out[name] = {"t0": t0, "t1": t1, "rms_error": float(np.sqrt(np.mean(e * e))),
+                     "max_error": float(np.max(np.abs(e))),
+                     "rms_current": float(np.sqrt(np.mean(run.current[w] ** 2)))}
+    return out
+
+
+def _record(run, desc):
+    m = run.metrics()
+    return {"controller": desc, "rms_error": m["rms_error"], "max_error": m["max_error"],
+            "rms_current": m["rms_current"], "max_current": m["max_current"],
+            "saturated_fraction": m["saturated_fraction"],
+            "parameter_names": (list(run.parameter_names) if run.parameter_names else None),
+            "parameters_final": m["parameters_final"], "parameters_ideal": m["parameters_ideal"],
+            "diverged": m["diverged"], "wall_time_s": run.wall_time}
+
+
+# ----------------------------------------------------------------------------- the study
+def run(args) -> dict:
+    study = paper.LINEAR
+    out = args.out
+    duration = float(args.duration)
+    settle = float(args.settle)
+    if not 0.0 <= settle:
+        raise SystemExit(f"--settle must be >= 0 s, got {settle}")
+    settle = settle if settle < duration else 0.5 * duration
+    if not args.window > 0:
+        raise SystemExit(f"--window must be > 0 s, got {args.window}")
+
+    _log(f"[{NAME}] cold identification: calibration + acquisition + fuzzy model")
+    ident = identify_stage(study, seed=args.seed)
+    cal, model, fit = ident["calibration"], ident["model"], ident["fit"]
+    _log(f"[{NAME}] identified: phi = {cal.phi:.5g} N/A, {model.rules} rules "
+         f"({ident['summary']['wall_time_s']:.1f} s wall)")
+
+    cold = study.new_axis(args.seed).friction
+    try:
+        schedule = lubricant_warming(cold, args.fraction, args.ramp, start=args.ramp_start,
+                                     static=args.static)
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"bad drift option: {exc}") from None
+
+    P = study.parameters
+    h, phiN, mN, lim = (P["control_period"], P["force_constant_nominal"], P["mass_nominal"],
+                        P["current_limit"])
+    ref = study.reference()
+    amp = study.sine[0]
+    initial = [mN / cal.phi, phiN / cal.phi]
+    common = dict(period=h, force_constant_nominal=phiN, mass_nominal=mN, current_limit=lim,
+                  regressor_scale=ref, adaptation_time=study.adaptation_time, structure="2",
+                  law="c", friction_model=model, initial=initial)
+    adaptive = AdaptiveBackstepping(study.k1, study.k2, **common)
+    gamma = adaptive.gamma
+    ctrls = {
+        "adaptive": (adaptive, "(28) + (33c), cold fuzzy model, start at cold identified values",
+                     True),
+        "fixed": (AdaptiveBackstepping(study.k1, study.k2, gamma=gamma * FROZEN_GAMMA_FACTOR,
+                                       **common),
+                  f"(28) + (33c) with Gamma x {FROZEN_GAMMA_FACTOR:g} (adaptation off)", True),
+        "pid-fuzzy-ff": (pid_with_feedforward(study, model, fit.B, cal.phi)[0],
+                         "PID (paper study design) + fixed cold fuzzy feedforward", True),
+        "adaptive-no-drift": (AdaptiveBackstepping(study.k1, study.k2, **common),
+                              "adaptive, on the stage without drift", False),
+    }
+
+    runs, recs = {}, {}
+    for name in RUN_ORDER:
+        c, desc, drifting = ctrls[name]
+        base = study.new_axis(args.seed)
+        axis = FrictionDrift(base, schedule, every=args.every) if drifting else base
+        axis.reset(x=0.0, v=0.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            r = simulate(axis, c, ref, duration, settle=settle, progress=False,
+                         max_error=4.0 * amp)
+        r.save_npz(out / f"{name}.npz")
+        runs[name] = r
+        recs[name] = _record(r, desc)
+        if drifting:
+            recs[name]["friction_updates"] = axis.updates
+        _log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * recs[name]['rms_error']:.3g} um"
+             + (f"  DIVERGED: {r.diverged}" if r.diverged else ""))
+
+    t_end = float(runs["adaptive"].t[-1]) + h if len(runs["adaptive"]) else duration
+    r0, r1 = args.ramp_start, args.ramp_start + args.ramp
+    phases = {"cold": (settle, max(settle, min(r0, t_end))),
+              "ramp": (max(settle, r0), max(settle, min(r1, t_end))),
+              "warm": (max(settle, r1), t_end)}
+    for name, r in runs.items():
+        recs[name]["phases"] = phase_metrics(r, phases)
+
+    # k*_cold: the whole-run ideal k of the cold stage with the same model
+    nd = recs["adaptive-no-drift"]["parameters_ideal"]
+    k_cold = float(nd[1]) if nd is not None else phiN / cal.phi
+    edges = np.arange(settle, t_end + 1e-9, float(args.window))
+    if edges.size < 2 or edges[-1] < t_end - 1e-9:
+        edges = np.append(edges, t_end) if edges.size else np.array([settle, t_end])
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    k_expected = k_cold * np.array([schedule.factor(t) for t in mid])
+    k_track = {}
+    for name in ("adaptive", "fixed"):
+        r = runs[name]
+        if r.regressor is None or not len(r):
+            continue
+        m_o_star, k_star = windowed_ideal(r, edges)
+        # the estimate at the end of each window
+        idx = np.clip(np.searchsorted(r.t, edges[1:], side="left") - 1, 0, len(r) - 1)
+        k_hat = r.parameters[idx, 1]
+        rel = (k_hat - k_star) / k_star
+        k_track[name] = {"t_mid": mid, "t_end": edges[1:], "k_hat": k_hat, "k_ideal": k_star,
+                         "k_expected": k_expected, "m_o_ideal": m_o_star,
+                         "k_rel_error_rms": float(np.sqrt(np.nanmean(rel ** 2))),
+                         "k_rel_error_max": float(np.nanmax(np.abs(rel)))}
+        # lag of the estimate behind the ramp, s: (k_hat - k_expected) / |dk/dt|
+        slope = k_cold * args.fraction / args.ramp
+        w = (r.t >= r0 + 0.25 * args.ramp) & (r.t < r1)
+        if name == "adaptive" and np.any(w) and slope > 0:
+            k_exp_t = k_cold * np.array([schedule.factor(t) for t in r.t[w]])
+            k_track[name]["k_lag_s"] = float(np.mean(r.parameters[w, 1] - k_exp_t) / slope)
+        else:
+            k_track[name]["k_lag_s"] = None
+        recs[name]["k_tracking"] = k_track[name]
+
+    # ------------------------------------------------------------------ table
+    def um(x):
+        return math.nan if x is None else 1e6 * x
+
+    rows = []
+    for name, rec in recs.items():
+        ph = rec["phases"]
+        pf = rec["parameters_final"]
+        kt = rec.get("k_tracking")
+        rows.append((name, um(ph["cold"]["rms_error"]), um(ph["ramp"]["rms_error"]),
+                     um(ph["warm"]["rms_error"]), um(ph["warm"]["max_error"]),
+                     rec["rms_current"],
+                     "-" if pf is None else f"{pf[1]:.4f}",
+                     "-" if kt is None else f"{100 * kt['k_rel_error_rms']:.1f}",
+                     "-" if kt is None or kt["k_lag_s"] is None else f"{kt['k_lag_s']:.2f}"))
+    print(f"\n{NAME}: reference stage, x_d = {amp:g} sin({study.sine[1]:g} t + {study.sine[2]:.4g})"
+          f" m, {duration:g} s; fc, B{', fs' if args.static == 'ratio' else ''} -"
+          f"{100 * args.fraction:g} % over [{r0:g}, {r1:g}] s (law every {args.every:g} s); "
+          f"metrics after {settle:g} s; k*_cold = {k_cold:.4f}, k*_warm = "
+          f"{k_cold * (1 - args.fraction):.4f}")
+    print_table(rows, ["run", "RMS cold [um]", "RMS ramp [um]", "RMS warm [um]",
+                       "max warm [um]", "RMS i [A]", "k final", "k vs ideal RMS [%]",
+                       "k lag [s]"], floatfmt=".3g")
+
+    summary = {
+        "scenario": NAME,
+        "axis": study.kind,
+        "units": {"position": "m", "error": "m", "current": "A", "time": "s"},
+        "reference": {"amplitude": amp, "omega": study.sine[1], "phase": study.sine[2],
+                      "x0": 0.0},
+        "duration_s": duration, "settle_s": settle,
+        "drift": {"fraction": args.fraction, "ramp_s": args.ramp, "ramp_start_s": r0,
+                  "static": args.static, "every_s": args.every, "law_cold": repr(cold),
+                  "law_warm": repr(schedule(r1 + 1.0)),
+                  "k_ideal_cold": k_cold, "k_ideal_warm_expected": k_cold * (1 - args.fraction)},
+        "phases": {k: list(v) for k, v in phases.items()},
+        "backstepping": {"k1": study.k1, "k2": study.k2, "adaptation_time": study.adaptation_time,
+                         "initial": initial, "gamma_adaptive": gamma,
+                         "frozen_gamma_factor": FROZEN_GAMMA_FACTOR},
+        "identification": ident["summary"],
+        "runs": recs,
+    }
+    write_json(out / "k_tracking.json", {n: v for n, v in k_track.items()})
+    if not args.no_plots:
+        from ..plots import studies
+        fig = studies.friction_drift(runs, k_track, schedule, phases=phases,
+                                     title=f"{NAME}: lubricant warming, fc and B "
+                                           f"-{100 * args.fraction:g} % over {args.ramp:g} s")
+        save_figure(fig, out / "friction_drift.png")
+    return summary
+
+
+def main(argv=None):
+    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+
+
+if __name__ == "__main__":
+    main()
