@@ -18,8 +18,6 @@ REGISTRY = {
     "model-accuracy": "testbed.scenarios.model_accuracy",
     "linear-paper": "testbed.scenarios.linear_paper",
     "rotary-paper": "testbed.scenarios.rotary_paper",
-    "friction-drift": "testbed.scenarios.friction_drift",
-    "model-accuracy": "testbed.scenarios.model_accuracy",
 }
 
 
