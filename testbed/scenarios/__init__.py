@@ -14,6 +14,7 @@ import importlib
 #: scenario name -> module (imported only when run or listed)
 REGISTRY = {
     "open-loop": "testbed.scenarios.open_loop",
+    "identification": "testbed.scenarios.identification",
     "friction-drift": "testbed.scenarios.friction_drift",
     "model-accuracy": "testbed.scenarios.model_accuracy",
     "linear-paper": "testbed.scenarios.linear_paper",

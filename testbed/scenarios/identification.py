@@ -1,0 +1,310 @@
+"""Friction identification on a reference axis: paper sections 3-4, figures 1-4.
+
+The chain a user would run on a real machine, driven only through currents
+and encoder samples:
+
+1. force-constant calibration against a known constant load
+   (:func:`testbed.calibrate_force_constant`), so that every friction value
+   below is in **true** newtons (N m on the rotary axis), not nominal ones;
+2. observer-based acquisition (:func:`testbed.acquire`, eqs 7 and 10) under a
+   geometric speed sweep (:func:`identification_sweep`), ``--samples``
+   triples, ``--outliers`` of them replaced by gross errors;
+3. robust static Stribeck fit (:func:`testbed.fit_static`, eq 2);
+4. fuzzy model (:func:`testbed.build_fuzzy_model`, eqs 11-18): SIFM action
+   curves, relevance of position, LLPs, trained TSK rules.
+
+Outputs in the run folder: ``summary.json`` (SI units, see :func:`run`),
+``model.json`` (``model.to_json()``), ``data.npz`` (the triples),
+``acquisition.npz`` (the full observer history) and, unless ``--no-plots``,
+``fig1_data.png`` .. ``fig4_model.png``.
+
+``--duration`` is the length of the acquisition (s of simulated time; the
+calibration runs before it, about 10 s more).  The sweep is fitted to it:
+shorter runs dwell less at each level; runs longer than one stroke-limited
+pass (about 25 s on the stage) repeat the sweep with interleaved levels, so
+that a longer acquisition covers the speed range more densely.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from .. import plant
+from ..friction import FrictionSum
+from ..fuzzy import build_fuzzy_model
+from ..identification import (DEFAULT_POLES, SpeedSweep, acquire,
+                              calibrate_force_constant, fit_static)
+from ..observer import FrictionObserver
+from ..output import save_figure, write_json, write_npz
+from .common import main_for, print_table
+
+NAME = "identification"
+DESCRIPTION = ("observer-based friction acquisition on a reference axis, static Stribeck fit "
+               "and fuzzy model (paper figures 1-4)")
+DEFAULT_DURATION = 25.0
+
+#: per axis kind: (class, sweep low, sweep high, accel, calibration load, units x, v, f)
+AXES = {
+    "linear": (plant.LinearStage, 0.002, 0.3, 1.0, 4.0, ("m", "m/s", "N")),
+    "rotary": (plant.RotaryAxis, 0.05, 3.0, 20.0, 0.02, ("rad", "rad/s", "N m")),
+}
+
+_STROKE_SHARE = 0.95 * 2.0 * 0.9     # share of the stroke (2 x 0.5 m) the sweep may span
+_GRID = 400                          # velocity points per direction for rmse_vs_true
+
+
+def add_arguments(ap):
+    ap.add_argument("--axis", choices=sorted(AXES), default="linear",
+                    help="reference axis (default linear)")
+    ap.add_argument("--samples", type=int, default=300,
+                    help="number of (x, v, f) triples, >= 10 (default 300)")
+    ap.add_argument("--outliers", type=float, default=0.0,
+                    help="fraction of the triples replaced by gross outliers, [0, 0.5) "
+                         "(default 0)")
+    ap.add_argument("--delta", type=float, default=None,
+                    help="LLP accuracy delta, N (N m); default 1 %% of the friction range")
+    ap.add_argument("--max-rules", type=int, default=4,
+                    help="cap on the rules of each rule set (default 4 per direction)")
+    ap.add_argument("--levels", type=int, default=20,
+                    help="speed levels per direction and pass of the sweep (default 20)")
+
+
+def identification_sweep(axis, duration: float, levels: int = 20) -> SpeedSweep:
+    """A geometric speed sweep that fills ``duration`` seconds on ``axis``.
+
+    Per pass: ``levels`` speeds geometric from 2 mm/s to 0.3 m/s (rotary:
+    0.05 to 3 rad/s), ascending, first positive then negative, at 1 m/s^2
+    (20 rad/s^2) between levels.  The dwell is the largest that fits both the
+    duration and 90 % of the stroke; if the duration holds P > 1 full passes,
+    P passes are run whose levels interleave (``geomspace(lo, hi, P *
+    levels)[p::P]``), so a longer run samples more distinct speeds.  More
+    levels than :meth:`SpeedSweep.default`'s 10 matter for the fuzzy model:
+    with data only at a few speeds, its rules are free between them.
+
+    Parameters
+    ----------
+    axis : Axis
+        The axis (its kind and stroke are read).
+    duration : float
+        Acquisition length, s, > 0.
+    levels : int, optional
+        Speed levels per direction and pass, >= 2.
+
+    Returns
+    -------
+    SpeedSweep
+    """
+    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 2:
+        raise ValueError(f"levels must be an integer >= 2, got {levels!r}")
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be a finite time > 0 s, got {duration!r}")
+    _cls, lo, hi, accel, _load, _u = AXES[axis.kind]
+    T = axis.control_period
+
+    def build(passes, dwell):
+        allv = np.geomspace(lo, hi, passes * levels)
+        lv = np.concatenate([np.concatenate([allv[p::passes], -allv[p::passes]])
+                             for p in range(passes)])
+        return SpeedSweep(lv, dwell=dwell, accel=accel)
+
+    def dwell_limit(passes):
+        """Largest dwell keeping the excursion of every pass inside the stroke."""
+        if axis.stroke is None:
+            return math.inf
+        eps = 1e-6
+        worst = math.inf
+        allv = np.geomspace(lo, hi, passes * levels)
+        for p in range(passes):
+            one = SpeedSweep(np.r_[allv[p::passes], -allv[p::passes]], dwell=eps, accel=accel)
+            a, b = one.excursion(T)
+            room = _STROKE_SHARE * axis.stroke - (b - a)
+            worst = min(worst, room / float(np.sum(allv[p::passes])))
+        if worst <= 0:
+            raise ValueError("the sweep's transitions alone exceed the stroke; lower the levels")
+        return worst
+
+    def ramps(passes):
+        return build(passes, 1e-9).duration
+
+    full = ramps(1) + 2 * levels * dwell_limit(1)
+    passes = max(1, int(duration // full)) if math.isfinite(full) else 1
+    dwell = min(dwell_limit(passes), (duration - ramps(passes)) / (2 * levels * passes))
+    if not dwell > 5 * T:
+        raise ValueError(f"duration {duration:g} s is too short for {levels} levels per "
+                         f"direction: the transitions alone take {ramps(passes):.3g} s; "
+                         f"use at least {ramps(passes) + 2 * levels * 10 * T:.3g} s")
+    return build(passes, dwell)
+
+
+def true_static(law):
+    """``{"fc", "fs", "vs", "B"}`` of the sliding (LuGre/Stribeck) part of a law."""
+    parts = law.laws if isinstance(law, FrictionSum) else (law,)
+    for p in parts:
+        if hasattr(p, "fc"):
+            return {"fc": p.fc, "fs": getattr(p, "fs", p.fc), "vs": getattr(p, "vs", None),
+                    "B": p.B}
+    raise ValueError(f"law {law!r} has no Coulomb level fc")
+
+
+def model_curve(model, v, x_range=None):
+    """The model's velocity characteristic: ``predict(v)``, or, if position is an
+    input, ``predict(v, x)`` averaged over 101 positions uniform in ``x_range``."""
+    if len(model.inputs) == 1:
+        return model.predict(v)
+    xs = np.linspace(x_range[0], x_range[1], 101)
+    return np.mean([model.predict(v, np.full_like(v, xx)) for xx in xs], axis=0)
+
+
+def rmse_vs_true(model, law, data):
+    """RMS difference between the model and the true steady-state friction.
+
+    Per direction, on 400 velocities uniform over the data's velocity range
+    in that direction; the truth is ``law.steady_state(v)`` without position,
+    i.e. the sliding curve without ripple (a position-dependent model is
+    averaged over the data's positions, :func:`model_curve`).
+
+    Returns
+    -------
+    (float, dict)
+        Pooled RMSE and ``{"negative", "positive"}`` RMSEs, in the data's force units.
+    """
+    v = np.asarray(data.v)
+    xr = (float(np.min(data.x)), float(np.max(data.x)))
+    per, sq = {}, []
+    for name, sel in (("negative", v < 0), ("positive", v > 0)):
+        if np.count_nonzero(sel) < 2:
+            continue
+        g = np.linspace(v[sel].min(), v[sel].max(), _GRID)
+        e = model_curve(model, g, xr) - law.steady_state(g)
+        per[name] = float(np.sqrt(np.mean(e * e)))
+        sq.append(e * e)
+    return float(np.sqrt(np.mean(np.concatenate(sq)))), per
+
+
+def identify(axis, *, duration, samples=300, outliers=0.0, seed=0, delta=None, max_rules=4,
+             levels=20, known_force=None, progress=None):
+    """Calibrate, acquire, fit and build the fuzzy model on ``axis``.
+
+    Returns
+    -------
+    dict
+        ``cal, sweep, observer, data, record, fit, model, truth, rmse, rmse_per``.
+    """
+    load = AXES[axis.kind][4] if known_force is None else known_force
+    cal = calibrate_force_constant(axis, load)
+    sweep = identification_sweep(axis, duration, levels)
+    obs = FrictionObserver(axis.mass_nominal, poles=DEFAULT_POLES, period=axis.control_period)
+    data, rec = acquire(axis, obs, sweep, n=samples, outlier_fraction=outliers, seed=seed,
+                        force_constant=cal.phi, details=True, progress=progress)
+    fit = fit_static(data)
+    model = build_fuzzy_model(data, delta=delta, max_rules=max_rules, seed=seed)
+    rmse, per = rmse_vs_true(model, axis.friction, data)
+    return dict(cal=cal, sweep=sweep, observer=obs, data=data, record=rec, fit=fit, model=model,
+                truth=true_static(axis.friction), rmse=rmse, rmse_per=per)
+
+
+def run(args) -> dict:
+    if args.samples < 10:
+        raise SystemExit(f"--samples must be >= 10, got {args.samples}")
+    if not 0.0 <= args.outliers < 0.5:
+        raise SystemExit(f"--outliers must be in [0, 0.5), got {args.outliers}")
+    if args.delta is not None and not args.delta > 0:
+        raise SystemExit(f"--delta must be > 0 (N), got {args.delta}")
+    if args.max_rules < 1:
+        raise SystemExit(f"--max-rules must be >= 1, got {args.max_rules}")
+    cls, *_rest, units = AXES[args.axis]
+    axis = cls(seed=args.seed)
+    try:
+        r = identify(axis, duration=args.duration, samples=args.samples,
+                     outliers=args.outliers, seed=args.seed, delta=args.delta,
+                     max_rules=args.max_rules, levels=args.levels)
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from exc
+    ux, uv, uf = units
+    uB = f"{uf} s/{ux}"
+    fit, truth, model, data, cal = r["fit"], r["truth"], r["model"], r["data"], r["cal"]
+    fc = truth["fc"]
+
+    def err(a, b):
+        return 100.0 * (a / b - 1.0)
+
+    rows = [("force constant phi", cal.phi, axis.force_constant, err(cal.phi, axis.force_constant),
+             f"{uf}/A"),
+            ("fc", fit.fc, fc, err(fit.fc, fc), uf),
+            ("fs", fit.fs, truth["fs"], err(fit.fs, truth["fs"]), uf),
+            ("vs", fit.vs, truth["vs"], err(fit.vs, truth["vs"]), uv),
+            ("B", fit.B, truth["B"], err(fit.B, truth["B"]), uB),
+            ("fuzzy rmse_vs_true", r["rmse"], 0.0, 100.0 * r["rmse"] / fc, f"{uf} (err: % of fc)"),
+            ("fuzzy rules (v<0, v>0)", str(model.rules_per_direction), "-", "-", "rules"),
+            ("fuzzy inputs", "+".join(model.inputs), "-", "-", "")]
+    print(f"{args.axis} axis, {len(data)} triples ({r['record'].outliers.size} outliers), "
+          f"{r['sweep'].duration:.1f} s acquisition, forces in true {uf} (calibrated phi)")
+    print_table([(a, b, c, d if isinstance(d, str) else f"{d:+.2f} %", e)
+                 for a, b, c, d, e in rows],
+                ["quantity", "identified", "true", "error", "unit"])
+
+    out = args.out
+    write_json(out / "model.json", json.loads(model.to_json()))
+    data.to_npz(out / "data.npz")
+    rec = r["record"]
+    write_npz(out / "acquisition.npz", t=rec.t, x=rec.x, v=rec.v, current=rec.current,
+              v_ref=rec.v_ref, v_est=rec.v_est, f_est=rec.f_est, indices=rec.indices,
+              outliers=rec.outliers)
+    figures = []
+    if not args.no_plots:
+        from ..plots import identification as figs
+        for name, fig in (("fig1_data.png", figs.data_figure(data, units, rec.outliers)),
+                          ("fig2_action_curves.png", figs.action_curves_figure(model, data, units)),
+                          ("fig3_llps.png", figs.llp_figure(model, units)),
+                          ("fig4_model.png", figs.model_figure(model, data, axis.friction,
+                                                               units))):
+            save_figure(fig, out / name)
+            figures.append(name)
+    sw = r["sweep"]
+    obs = r["observer"]
+    return {
+        "axis": args.axis,
+        "units": {"x": ux, "v": uv, "f": uf, "B": uB, "force_constant": f"{uf}/A",
+                  "forces": f"true {uf}: thrust from the calibrated force constant"},
+        "samples": len(data),
+        "outlier_fraction": args.outliers,
+        "outliers": int(rec.outliers.size),
+        "delta": model.delta_,
+        "duration_note": "--duration is the acquisition length (s); the calibration runs "
+                         "before it",
+        "calibration": {"phi": cal.phi, "phi_nominal": cal.phi_nominal,
+                        "phi_true": axis.force_constant, "known_force": cal.known_force,
+                        "phi_spread": cal.phi_spread},
+        "acquisition": {"duration_s": sw.duration, "levels_per_direction": len(sw.levels) // 2,
+                        "dwell_s": sw.dwell, "accel": sw.accel,
+                        "v_range": [float(np.min(data.v)), float(np.max(data.v))],
+                        "x_range": [float(np.min(data.x)), float(np.max(data.x))]},
+        "observer": {"poles": list(obs.poles), "m0": obs.m0, "K": obs.gains[0],
+                     "Gamma": obs.gains[1]},
+        "static_fit": {"fc": fit.fc, "fs": fit.fs, "vs": fit.vs, "B": fit.B, "delta": fit.delta,
+                       "rms": fit.rms, "loss": fit.loss, "units": fit.units},
+        "true": {**truth, "delta": getattr(axis.friction.laws[0], "delta", None)
+                 if isinstance(axis.friction, FrictionSum) else None},
+        "errors_pct": {"fc": err(fit.fc, fc), "fs": err(fit.fs, truth["fs"]),
+                       "B": err(fit.B, truth["B"])},
+        "fuzzy": {"rules": model.rules, "rules_per_direction": list(model.rules_per_direction),
+                  "inputs": list(model.inputs), "delta": model.delta_,
+                  "rmse_vs_true": r["rmse"], "rmse_vs_true_per_direction": r["rmse_per"],
+                  "rmse_vs_true_over_fc": r["rmse"] / fc,
+                  "relevance": {k: {"spread": v.spread, "null_quantile": v.null_quantile,
+                                    "floor": v.floor, "relevant": v.relevant}
+                                for k, v in model.relevance_.items()}},
+        "files": ["summary.json", "model.json", "data.npz", "acquisition.npz", *figures],
+    }
+
+
+
+def main(argv=None):
+    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+
+
+if __name__ == "__main__":
+    main()
