@@ -20,7 +20,7 @@ def _grid(ax):
 
 
 def tracking_error(ax, run, *, error_scale=1e6, error_unit="um", settle=None, label=None,
-                   **kw):
+                   symlog=True, **kw):
     """Fig. 5: the tracking error ``x_d - x`` over the whole run, drawn on ``ax``.
 
     Parameters
@@ -34,8 +34,13 @@ def tracking_error(ax, run, *, error_scale=1e6, error_unit="um", settle=None, la
     settle : float or None
         s; a dotted line marks the start of the metrics window.
     label : str or None
+    symlog : bool
+        Symmetric-log y axis (linear within +-10 plotted units).
     """
     ax.plot(run.t, run.error * error_scale, lw=0.6, label=label, **kw)
+    if symlog:
+        # the start from x(0) = 0 is ~1e5 x the tracking error: log beyond 10 units
+        ax.set_yscale("symlog", linthresh=10.0)
     if settle:
         ax.axvline(settle, color="k", ls=":", lw=0.8)
     ax.set_ylabel(f"e1 = x_d - x [{error_unit}]")

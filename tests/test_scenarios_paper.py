@@ -1,0 +1,129 @@
+"""Smoke tests of the linear-paper / rotary-paper scenarios and the closed-loop bound.
+
+The scenarios run end to end with a short ``--duration`` (the 40 s study and its
+accuracy targets are measured by ``testbed run linear-paper``, not here).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+
+import numpy as np
+import pytest
+
+import testbed as tb
+from testbed import scenarios
+from testbed.scenarios import linear_paper, paper, rotary_paper
+
+RUN_KEYS = {"controller", "rms_error", "max_error", "rms_current", "saturated_fraction",
+            "parameters_final", "parameters_ideal"}
+
+
+def _check_summary(out, module, axis_kind, study):
+    s = json.loads((out / "summary.json").read_text())
+    assert s["scenario"] == module.NAME
+    assert s["axis"] == axis_kind
+    assert s["units"]["error"] == study.unit and s["units"]["current"] == "A"
+    assert set(s["runs"]) == set(paper.RUN_ORDER)
+    for name, r in s["runs"].items():
+        assert RUN_KEYS <= set(r), name
+        assert r["diverged"] is None, name
+        # SI units (m, rad, A).  3 s runs from x(0) = 0: the window after 1.5 s still
+        # holds the end of the start transient (~2 s), so only boundedness is checked:
+        # below the reference amplitude (the start error is 0.71 of it), above 0
+        assert 0.0 < r["rms_error"] <= r["max_error"] < study.sine[0], name
+        assert 0.0 < r["rms_current"] <= study.parameters["current_limit"], name
+        assert 0.0 <= r["saturated_fraction"] <= 1.0, name
+        assert (out / f"{name}.npz").is_file(), name
+    for name in ("pid", "pid-fuzzy-ff"):
+        assert s["runs"][name]["crossover_hz"] > 0.0
+        assert 0.0 < s["runs"][name]["phase_margin_deg"] < 90.0
+        assert s["runs"][name]["parameters_final"] is None
+    bf = s["runs"]["backstepping-fuzzy"]
+    assert len(bf["parameters_final"]) == len(bf["parameters_ideal"]) == 2
+    ident = s["identification"]
+    assert ident["units"] == "true" and ident["fuzzy_rules"] >= 2
+    assert {"fc", "fs", "vs", "B"} <= set(ident["static_fit"])
+    # 3 s run: the default 10 s settle is cut to half the duration
+    assert s["settle_s"] == pytest.approx(1.5)
+    with np.load(out / "backstepping-fuzzy.npz") as z:
+        assert z["t"].size == 3000 and z["parameters"].shape == (3000, 2)
+    return s
+
+
+def test_registry_has_paper_scenarios():
+    assert scenarios.load("linear-paper") is linear_paper
+    assert scenarios.load("rotary-paper") is rotary_paper
+
+
+@pytest.fixture(scope="module")
+def linear_out(tmp_path_factory):
+    """One short linear-paper run (no plots), shared by the tests that read its outputs."""
+    out = tmp_path_factory.mktemp("linear-paper")
+    so, se = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(so), contextlib.redirect_stderr(se):
+        linear_paper.main(["--out", str(out), "--duration", "3", "--no-plots"])
+    (out / "stdout.txt").write_text(so.getvalue())
+    (out / "stderr.txt").write_text(se.getvalue())
+    return out
+
+
+def test_linear_paper_smoke_no_plots(linear_out):
+    _check_summary(linear_out, linear_paper, "linear", paper.LINEAR)
+    assert not list(linear_out.glob("*.png"))
+    assert (linear_out / "identification.npz").is_file()
+
+
+def test_scenario_prints_table_and_progress(linear_out):
+    out, err = (linear_out / "stdout.txt").read_text(), (linear_out / "stderr.txt").read_text()
+    assert "backstepping-fuzzy" in out and "RMS err [um]" in out
+    assert err.count(" s wall, RMS") == len(paper.RUN_ORDER)   # one line per run
+
+
+def test_settle_option():
+    from testbed.scenarios.common import build_parser
+    ns = build_parser(linear_paper).parse_args(["--settle", "2.5", "--jobs", "1"])
+    assert ns.settle == 2.5 and ns.jobs == 1 and ns.duration == 40.0
+
+
+def test_rotary_paper_smoke_no_plots(tmp_path):
+    out = tmp_path / "rp"
+    rotary_paper.main(["--out", str(out), "--duration", "3", "--no-plots", "--jobs", "1"])
+    _check_summary(out, rotary_paper, "rotary", paper.ROTARY)
+    assert not list(out.glob("*.png"))
+
+
+def test_rotary_paper_with_plots(tmp_path):
+    out = tmp_path / "rp-plots"
+    rotary_paper.main(["--out", str(out), "--duration", "1"])
+    for png in ("fig5-8_backstepping-fuzzy.png", "comparison.png"):
+        data = (out / png).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, png
+    assert not list(out.glob(".*"))      # no temporary files left by the atomic writes
+
+
+def test_backstepping_fuzzy_10s_bound(linear_out):
+    """The paper's configuration on the reference stage: 10 s from x(0) = 0."""
+    study = paper.LINEAR
+    # the scenario's identification (fuzzy model, static fit, calibrated phi)
+    ident = json.loads((linear_out / "summary.json").read_text())["identification"]
+    model = tb.FuzzyFrictionModel.from_json((linear_out / "fuzzy_model.json").read_text())
+    ctrls, fc_hz = paper.make_controllers(study, model, ident["static_fit"]["B"],
+                                          ident["force_constant_calibrated"],
+                                          which=("backstepping-fuzzy",))
+    c, _ = ctrls["backstepping-fuzzy"]
+    axis = study.new_axis(0)
+    axis.reset(x=0.0)
+    run = tb.simulate(axis, c, study.reference(), 10.0, settle=5.0)
+    m = run.metrics()
+    assert run.diverged is None
+    # the issue's bound (max error <= 10 um after settling); measured ~4 um
+    assert m["max_error"] <= 10e-6
+    # the current never exceeds the 1 A limit (the start saturates; exact clip)
+    assert np.max(np.abs(run.current)) <= study.parameters["current_limit"]
+    # adaptation converges: A* of the run within 5 % after 10 s (measured ~1-2 %)
+    assert np.allclose(m["parameters_final"], m["parameters_ideal"], rtol=0.05)
+    # the PID is designed at the backstepping loop's crossover: ~58 Hz on the stage
+    assert 40.0 < fc_hz < 80.0
