@@ -127,7 +127,8 @@ def identification_sweep(axis, duration: float, levels: int = 20) -> SpeedSweep:
         return worst
 
     def ramps(passes):
-        return build(passes, 1e-9).duration
+        """Time of the transitions alone, s."""
+        return build(passes, 1e-9).duration - 2 * levels * passes * 1e-9
 
     full = ramps(1) + 2 * levels * dwell_limit(1)
     passes = max(1, int(duration // full)) if math.isfinite(full) else 1
