@@ -12,6 +12,9 @@ ratios are meaningful), microseconds per physics step for
     it in pre-sliding micro-motion, so the full LuGre path runs);
 (c) the same under a trivial proportional position controller at 1 kHz,
     tracking a slow sine (sliding friction);
+(f) for reference, the friction callback alone: the same model stepped by one
+    ``mj_step(m, d, nstep=N)`` call with the axis' passive callback installed
+    (no per-period work: encoder, saturation, callback install/restore);
 
 and the ratios (b)/(a) and (c)/(a).  The best of ``--repeats`` is kept for
 each.  Also reported: the rotary axis under (b).
@@ -45,6 +48,14 @@ def zero_current(axis, nsteps):
     return (time.perf_counter() - t0) / (periods * axis.steps_per_period) * 1e6
 
 
+def callback_only(axis, nsteps):
+    from testbed.callbacks import step_with
+    axis.reset()
+    t0 = time.perf_counter()
+    step_with(axis._callback, axis._chain, axis.model, axis.data, nsteps)
+    return (time.perf_counter() - t0) / nsteps * 1e6
+
+
 def p_control(axis, nsteps, kp=2000.0):
     axis.reset()
     step = axis.step
@@ -68,17 +79,20 @@ def main(argv=None):
     stage = tb.LinearStage()
     rotary = tb.RotaryAxis()
     n = int(round(args.seconds / stage.timestep))
-    best = {"a": math.inf, "b": math.inf, "c": math.inf, "a_rot": math.inf, "b_rot": math.inf}
+    best = {"a": math.inf, "b": math.inf, "c": math.inf, "f": math.inf,
+            "a_rot": math.inf, "b_rot": math.inf}
     for _ in range(args.repeats):
         best["a"] = min(best["a"], bare(stage.model, n))
         best["b"] = min(best["b"], zero_current(stage, n))
         best["c"] = min(best["c"], p_control(stage, n))
+        best["f"] = min(best["f"], callback_only(stage, n))
         best["a_rot"] = min(best["a_rot"], bare(rotary.model, n))
         best["b_rot"] = min(best["b_rot"], zero_current(rotary, n))
     rows = [
         ("(a) bare mj_step, linear stage MJCF", best["a"], 1.0),
         ("(b) stage, LuGre + ripple, zero current", best["b"], best["b"] / best["a"]),
         ("(c) stage, + P controller at 1 kHz", best["c"], best["c"] / best["a"]),
+        ("(f) stage, friction callback alone", best["f"], best["f"] / best["a"]),
         ("(a) bare mj_step, rotary axis MJCF", best["a_rot"], 1.0),
         ("(b) rotary, LuGre + cogging, zero current", best["b_rot"], best["b_rot"] / best["a_rot"]),
     ]

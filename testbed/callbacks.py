@@ -49,7 +49,7 @@ def step_with(callback, chain, model, data, nstep):
     chain[0] = prev
     _set(callback)
     try:
-        _mj_step(model, data, nstep=nstep)
+        _mj_step(model, data, nstep)   # positional: 0.4 us cheaper than nstep=
     finally:
         _set(prev)
         chain[0] = None

@@ -481,8 +481,14 @@ class LuGre(FrictionLaw):
                     r = -v / g
                     uss = -g
                 u = un = uss + (u - uss) * exp(r * ms0h)
-                return (un + s1 * (v - r * un) + B * v
+                return (un + s1 * (v - r * un)
                         + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
+
+            if B:
+                core = fn
+
+                def fn(x, v, fa):
+                    return core(x, v, fa) + B * v
 
             def get_state():
                 return (u / s0, u)          # (z in m, the exact internal state)

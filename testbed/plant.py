@@ -224,7 +224,7 @@ class Axis:
         self._integrator = integrator
         self._build_model(xml, integrator)
         self._closed = False
-        self._broken = None
+        self._blocked = None      # why step() refuses: None, or a message
         self._rng = np.random.default_rng(seed) if noise else None
         self._build_callback()
         self.reset()
@@ -379,7 +379,7 @@ class Axis:
         self.data.qpos[0] = x
         self.data.qvel[0] = v
         self._kernel.set_state(())
-        self._broken = None
+        self._blocked = "the axis is closed" if self._closed else None
         # io: motor force, friction (B excluded), velocity and load of the last
         # physics step; then the estimator: last encoder reading, velocity
         # estimate, applied current, saturation flag, time of the last sample
@@ -409,7 +409,7 @@ class Axis:
         self._hot.set_state(snap.drive_state)
         if self._rng is not None and snap.rng_state is not None:
             self._rng.bit_generator.state = snap.rng_state
-        self._broken = None
+        self._blocked = "the axis is closed" if self._closed else None
         mujoco.mj_forward(self.model, self.data)
 
     # ---------------------------------------------------------------- stepping
@@ -441,7 +441,7 @@ class Axis:
         if self._closed:
             raise RuntimeError("the axis is closed")
         raise RuntimeError(f"the axis was left half-stepped by an exception "
-                           f"({self._broken}); call restore(snapshot) or reset() first")
+                           f"({self._blocked}); call restore(snapshot) or reset() first")
 
     # ---------------------------------------------------------------- truth
 
@@ -487,6 +487,7 @@ class Axis:
         """Release the axis: it steps no more.  (No callback stays installed
         between steps, so nothing else needs undoing.)"""
         self._closed = True
+        self._blocked = "the axis is closed"
 
     def __enter__(self):
         return self
@@ -526,7 +527,7 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
     opt = axis._opt
     load = axis.load
     phi = axis.force_constant
-    lim = axis.current_limit
+    lim = math.inf if axis.current_limit is None else axis.current_limit
     res = axis.encoder_resolution
     inv_T = 1.0 / axis.control_period
     alpha = axis._alpha
@@ -574,10 +575,10 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
             raise TypeError(f"current must be a finite number in A, got {current!r}") from None
         if i - i != 0.0:      # NaN or inf, in one comparison
             raise ValueError(f"current must be finite, got {current!r}")
-        if axis._broken is not None or axis._closed:
+        if axis._blocked is not None:
             axis._refuse()
         s = False
-        if lim is not None and (i > lim or i < -lim):
+        if i > lim or i < -lim:
             i = lim if i > 0.0 else -lim
             s = True
         ctrl[0] = i
@@ -587,7 +588,7 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
         try:
             step_with(callback, chain, model, data, nstep)
         except BaseException as exc:
-            axis._broken = f"{type(exc).__name__}: {exc}"
+            axis._blocked = f"{type(exc).__name__}: {exc}"
             raise
         x = qpos[0]
         if normal is not None:
