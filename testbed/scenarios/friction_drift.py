@@ -1,7 +1,7 @@
 """Friction drift (lubricant warming): adaptive versus fixed-gain compensation.
 
 The reference stage is identified cold (force-constant calibration,
-observer-based acquisition, fuzzy model: :func:`testbed.scenarios.paper.identify`).
+observer-based acquisition, fuzzy model: :func:`testbed.scenarios.shared.identify`).
 Then, while the stage tracks the paper's sine, its lubricant warms up: the
 Coulomb level ``fc``, the viscous ``B`` and - by default - the static level
 ``fs`` fall linearly by 30 % over 20 s (from ``--ramp-start``) and stay there
@@ -39,20 +39,18 @@ The ideal ``k`` per window (``--window`` s) is the least-squares solution of
 from __future__ import annotations
 
 import math
-import sys
-import time
-import warnings
 
 import numpy as np
 
-from ..controllers import PID, AdaptiveBackstepping
+from ..controllers import AdaptiveBackstepping
 from ..drift import FrictionDrift, lubricant_warming
-from ..fuzzy import build_fuzzy_model
-from ..identification import acquire, calibrate_force_constant, fit_static
 from ..output import save_figure, write_json
-from ..simulate import simulate
-from . import paper
+from . import shared
 from .common import main_for, print_table
+from .shared import ScaledModel, log  # noqa: F401  (ScaledModel: the former name, re-exported)
+
+#: The former name of :func:`testbed.scenarios.shared.identify` (kept for callers of this module).
+identify_stage = shared.identify
 
 NAME = "friction-drift"
 DESCRIPTION = ("lubricant warming (fc, B, fs -30 % in 20 s) on the reference stage: adaptive "
@@ -83,70 +81,15 @@ def add_arguments(parser):
                         help="window of the per-window ideal k, s (default 2)")
 
 
-def _log(msg):
-    print(msg, file=sys.stderr, flush=True)
-
-
-# ----------------------------------------------------------------------------- shared helpers
-# Minimal own versions of what testbed.scenarios.paper also does (that file was being
-# written concurrently; the lead may merge these into it).
-def identify_stage(study, seed=0, n=300, delta=None):
-    """Cold identification of ``study``'s axis: phi calibration, acquisition, fits.
-
-    Parameters
-    ----------
-    study : testbed.scenarios.paper.AxisStudy
-    seed : int
-        Seed of the axis and of the acquisition's sampling.
-    n : int
-        Number of (x, v, f) triples.
-    delta : float or None
-        LLP accuracy of the fuzzy model, N; None: 2.5 % of the fitted Coulomb level
-        (the paper study's choice).
+def pid_with_feedforward(study, model, B_fit, phi_calibrated):
+    """The paper study's PID + fixed model feedforward: :func:`testbed.scenarios.shared.design_pid`.
 
     Returns
     -------
-    dict
-        ``calibration``, ``data`` (true newtons), ``fit`` (StribeckFit), ``model``
-        (FuzzyFrictionModel) and ``summary`` (JSON-ready).
+    PID, float
+        The controller and its design crossover, Hz.
     """
-    t0 = time.perf_counter()
-    cal = calibrate_force_constant(study.new_axis(seed), study.known_force,
-                                   speeds=list(study.calibration_speeds), hold=0.5)
-    data = acquire(study.new_axis(seed), force_constant=cal.phi, n=n, seed=seed)
-    fit = fit_static(data)
-    delta = 0.025 * abs(fit.fc) if delta is None else float(delta)
-    model = build_fuzzy_model(data, delta=delta)
-    summary = {"units": data.units, "force_constant_calibrated": cal.phi,
-               "n_triples": len(data),
-               "static_fit": {k: float(v) for k, v in fit.params().items()},
-               "fuzzy_delta": delta, "fuzzy_rules": int(model.rules),
-               "wall_time_s": time.perf_counter() - t0}
-    return {"calibration": cal, "data": data, "fit": fit, "model": model, "summary": summary}
-
-
-class ScaledModel:
-    """``model(v) * factor``: a friction model in other force units (N -> nominal N)."""
-
-    def __init__(self, model, factor):
-        self.model, self.factor = model, float(factor)
-
-    def __call__(self, v):
-        return self.model(v) * self.factor
-
-
-def pid_with_feedforward(study, model, B_fit, phi_calibrated):
-    """The paper study's PID (crossover of the backstepping loop) + fixed model feedforward.
-
-    The feedforward current is ``F_mdl(v_ref) / phi_cal``; the PID divides by
-    ``phi_N``, so it gets the model times ``phi_N / phi_cal``.
-    """
-    P = study.parameters
-    phiN, mN = P["force_constant_nominal"], P["mass_nominal"]
-    fc_hz = paper.backstepping_bandwidth(study.k1, study.k2, mN, phiN, B_fit)
-    return PID.design(mN, phiN, B_fit, crossover_hz=fc_hz, phase_margin_deg=60.0,
-                      period=P["control_period"], output_limit=P["current_limit"],
-                      feedforward=ScaledModel(model, phiN / phi_calibrated)), fc_hz
+    return shared.design_pid(study, B_fit, model, phi_calibrated)
 
 
 # ----------------------------------------------------------------------------- analysis
@@ -217,21 +160,18 @@ def _record(run, desc):
 
 # ----------------------------------------------------------------------------- the study
 def run(args) -> dict:
-    study = paper.LINEAR
+    study = shared.LINEAR
     out = args.out
     duration = float(args.duration)
-    settle = float(args.settle)
-    if not 0.0 <= settle:
-        raise SystemExit(f"--settle must be >= 0 s, got {settle}")
-    settle = settle if settle < duration else 0.5 * duration
+    settle = shared.settle_window(args.settle, duration)
     if not args.window > 0:
         raise SystemExit(f"--window must be > 0 s, got {args.window}")
 
-    _log(f"[{NAME}] cold identification: calibration + acquisition + fuzzy model")
-    ident = identify_stage(study, seed=args.seed)
+    log(f"[{NAME}] cold identification: calibration + acquisition + fuzzy model")
+    ident = shared.identify(study, seed=args.seed)
     cal, model, fit = ident["calibration"], ident["model"], ident["fit"]
-    _log(f"[{NAME}] identified: phi = {cal.phi:.5g} N/A, {model.rules} rules "
-         f"({ident['summary']['wall_time_s']:.1f} s wall)")
+    log(f"[{NAME}] identified: phi = {cal.phi:.5g} N/A, {model.rules} rules "
+        f"({ident['summary']['wall_time_s']:.1f} s wall)")
 
     cold = study.new_axis(args.seed).friction
     try:
@@ -241,14 +181,11 @@ def run(args) -> dict:
         raise SystemExit(f"bad drift option: {exc}") from None
 
     P = study.parameters
-    h, phiN, mN, lim = (P["control_period"], P["force_constant_nominal"], P["mass_nominal"],
-                        P["current_limit"])
-    ref = study.reference()
+    h, phiN, mN = P["control_period"], P["force_constant_nominal"], P["mass_nominal"]
     amp = study.sine[0]
     initial = [mN / cal.phi, phiN / cal.phi]
-    common = dict(period=h, force_constant_nominal=phiN, mass_nominal=mN, current_limit=lim,
-                  regressor_scale=ref, adaptation_time=study.adaptation_time, structure="2",
-                  law="c", friction_model=model, initial=initial)
+    common = shared.backstepping_options(study, structure="2", law="c", friction_model=model,
+                                         initial=initial)
     adaptive = AdaptiveBackstepping(study.k1, study.k2, **common)
     gamma = adaptive.gamma
     ctrls = {
@@ -257,7 +194,7 @@ def run(args) -> dict:
         "fixed": (AdaptiveBackstepping(study.k1, study.k2, gamma=gamma * FROZEN_GAMMA_FACTOR,
                                        **common),
                   f"(28) + (33c) with Gamma x {FROZEN_GAMMA_FACTOR:g} (adaptation off)", True),
-        "pid-fuzzy-ff": (pid_with_feedforward(study, model, fit.B, cal.phi)[0],
+        "pid-fuzzy-ff": (shared.design_pid(study, fit.B, model, cal.phi)[0],
                          "PID (paper study design) + fixed cold fuzzy feedforward", True),
         "adaptive-no-drift": (AdaptiveBackstepping(study.k1, study.k2, **common),
                               "adaptive, on the stage without drift", False),
@@ -268,18 +205,14 @@ def run(args) -> dict:
         c, desc, drifting = ctrls[name]
         base = study.new_axis(args.seed)
         axis = FrictionDrift(base, schedule, every=args.every) if drifting else base
-        axis.reset(x=0.0, v=0.0)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            r = simulate(axis, c, ref, duration, settle=settle, progress=False,
-                         max_error=4.0 * amp)
+        r = shared.closed_loop(study, c, duration, settle=settle, axis=axis)
         r.save_npz(out / f"{name}.npz")
         runs[name] = r
         recs[name] = _record(r, desc)
         if drifting:
             recs[name]["friction_updates"] = axis.updates
-        _log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * recs[name]['rms_error']:.3g} um"
-             + (f"  DIVERGED: {r.diverged}" if r.diverged else ""))
+        log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * recs[name]['rms_error']:.3g} um"
+            + (f"  DIVERGED: {r.diverged}" if r.diverged else ""))
 
     t_end = float(runs["adaptive"].t[-1]) + h if len(runs["adaptive"]) else duration
     r0, r1 = args.ramp_start, args.ramp_start + args.ramp

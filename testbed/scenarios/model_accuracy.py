@@ -30,18 +30,15 @@ from __future__ import annotations
 
 import json
 import math
-import sys
-import warnings
 
 import numpy as np
 
 from ..controllers import AdaptiveBackstepping
 from ..fuzzy import build_fuzzy_model
 from ..output import save_figure, write_json
-from ..simulate import simulate
-from . import paper
+from . import shared
 from .common import main_for, print_table
-from .friction_drift import identify_stage
+from .shared import log
 
 NAME = "model-accuracy"
 DESCRIPTION = ("fuzzy models of coarse to fine LLP accuracy delta on the reference stage: "
@@ -61,10 +58,6 @@ def add_arguments(parser):
                         help="start of the metrics window, s (default 5)")
     parser.add_argument("--with-29", action="store_true",
                         help="also run structure (29) (2m+1 parameters) for each fuzzy model")
-
-
-def _log(msg):
-    print(msg, file=sys.stderr, flush=True)
 
 
 def _deltas(text):
@@ -152,35 +145,28 @@ def _spearman(x, y):
 
 
 def run(args) -> dict:
-    study = paper.LINEAR
+    study = shared.LINEAR
     out = args.out
     duration = float(args.duration)
     deltas = _deltas(args.deltas)
-    settle = float(args.settle)
-    if not 0.0 <= settle:
-        raise SystemExit(f"--settle must be >= 0 s, got {settle}")
-    settle = settle if settle < duration else 0.5 * duration
+    settle = shared.settle_window(args.settle, duration)
 
-    _log(f"[{NAME}] identification: calibration + acquisition")
-    ident = identify_stage(study, seed=args.seed)
+    log(f"[{NAME}] identification: calibration + acquisition")
+    ident = shared.identify(study, seed=args.seed)
     cal, data = ident["calibration"], ident["data"]
     fuzzy = {}
     for d in deltas:
         m = build_fuzzy_model(data, delta=d)
         fuzzy[f"delta={d:g}"] = m
-        _log(f"[{NAME}] delta = {d:g} N: {m.rules} rules")
+        log(f"[{NAME}] delta = {d:g} N: {m.rules} rules")
 
     P = study.parameters
-    h, phiN, mN, lim = (P["control_period"], P["force_constant_nominal"], P["mass_nominal"],
-                        P["current_limit"])
-    ref = study.reference()
+    phiN, mN = P["force_constant_nominal"], P["mass_nominal"]
     amp = study.sine[0]
     sliding = study.new_axis(args.seed).friction.laws[0]     # LuGre, ripple excluded
     truth = sliding.steady_state
     initial = [mN / cal.phi, phiN / cal.phi]
-    common = dict(period=h, force_constant_nominal=phiN, mass_nominal=mN, current_limit=lim,
-                  regressor_scale=ref, adaptation_time=study.adaptation_time, law="c",
-                  initial=initial)
+    common = shared.backstepping_options(study, law="c", initial=initial)
 
     specs = {"exact": (sliding, "2", "(28) + (33c), true LuGre sliding curve as the model")}
     for name, m in fuzzy.items():
@@ -196,12 +182,7 @@ def run(args) -> dict:
         if structure == "2m+1":
             kw["initial"] = None        # m_oN, then the fitted theta
         c = AdaptiveBackstepping(study.k1, study.k2, **kw)
-        axis = study.new_axis(args.seed)
-        axis.reset(x=0.0, v=0.0)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            r = simulate(axis, c, ref, duration, settle=settle, progress=False,
-                         max_error=4.0 * amp)
+        r = shared.closed_loop(study, c, duration, settle=settle, seed=args.seed)
         r.save_npz(out / f"{name}.npz")
         runs[name] = r
         models[name] = model
@@ -221,8 +202,8 @@ def run(args) -> dict:
                "diverged": met["diverged"], "wall_time_s": r.wall_time}
         rec.update(signal_metrics(r, c, w))
         recs[name] = rec
-        _log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * rec['rms_error']:.3g} um"
-             + (f"  DIVERGED: {r.diverged}" if r.diverged else ""))
+        log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * rec['rms_error']:.3g} um"
+            + (f"  DIVERGED: {r.diverged}" if r.diverged else ""))
 
     # ------------------------------------------------------------------ claim
     s28 = [n for n, rec in recs.items() if rec["structure"] == "2"]

@@ -1,5 +1,10 @@
 """The paper's headline study (section 5) on one axis: shared by ``linear-paper``/``rotary-paper``.
 
+Those two modules are a configuration (name, description, :data:`LINEAR` or
+:data:`ROTARY`) and :func:`entry_points`.  The axis configurations, the
+identification and the PID design are in :mod:`testbed.scenarios.shared`
+(re-exported here).
+
 Pipeline (everything through the drive's currents and encoder samples):
 
 1. force-constant calibration against a known load
@@ -40,25 +45,18 @@ Runs (names are the keys of ``summary["runs"]``):
 from __future__ import annotations
 
 import json
-import math
-import sys
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import plant
 from ..controllers import PID, AdaptiveBackstepping
-from ..fuzzy import build_fuzzy_model
-from ..identification import acquire, calibrate_force_constant, fit_static
 from ..output import save_figure, write_json, write_npz
-from ..parameters import LINEAR_STAGE, PAPER_SINE_LINEAR, PAPER_SINE_ROTARY, ROTARY_AXIS
-from ..simulate import simulate
-from ..trajectories import Sine
-from .common import print_table
+from .common import main_for, print_table
+from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_bandwidth, backstepping_options,
+                     closed_loop, design_pid, identify, log, settle_window)
 
 __all__ = ["AxisStudy", "LINEAR", "ROTARY", "add_arguments", "identify", "backstepping_bandwidth",
-           "make_controllers", "run_study", "RUN_ORDER"]
+           "make_controllers", "run_study", "entry_points", "RUN_ORDER"]
 
 DEFAULT_DURATION = 40.0
 DEFAULT_SETTLE = 10.0
@@ -73,78 +71,6 @@ RUN_ORDER = ("backstepping-fuzzy", "backstepping-fuzzy-27a", "backstepping-fuzzy
 LEAK_RATE_B = 0.01
 
 
-@dataclass(frozen=True)
-class AxisStudy:
-    """Configuration of the study on one axis (experiment design choices, not plant data).
-
-    Attributes
-    ----------
-    kind : str
-        "linear" or "rotary".
-    axis_class : type
-        :class:`testbed.LinearStage` or :class:`testbed.RotaryAxis`.
-    parameters : mapping
-        The axis' reference parameters (:mod:`testbed.parameters`).
-    sine : tuple
-        Reference ``(amplitude m|rad, omega rad/s, phase rad)``.
-    k1 : float
-        Backstepping gain of eq (20), 1/s.
-    k2 : float
-        Backstepping gain of eq (30), A s/m (A s/rad).
-    adaptation_time : float
-        s; ``Gamma_jj = k2 / (adaptation_time s_j^2)``, ``s_j`` the RMS of the
-        desired regressor's component j over the reference.
-    known_force : float
-        Calibration load, N (N m).
-    calibration_speeds : tuple
-        Calibration plateau speeds, m/s (rad/s).
-    unit, error_unit, error_scale : str, str, float
-        Position unit, the unit errors are printed in and the factor to it.
-    """
-
-    kind: str
-    axis_class: type
-    parameters: object
-    sine: tuple
-    k1: float
-    k2: float
-    adaptation_time: float
-    known_force: float
-    calibration_speeds: tuple
-    unit: str
-    error_unit: str
-    error_scale: float
-    notes: tuple = field(default=())
-
-    @property
-    def encoder_resolution(self):
-        return float(self.parameters["encoder_resolution"])
-
-    def reference(self):
-        a, w, ph = self.sine
-        return Sine(a, w, ph)
-
-    def new_axis(self, seed=0):
-        return self.axis_class(seed=seed)
-
-
-#: Reference stage: k1 = 200 1/s, k2 = 80 A s/m (error poles ~200 and ~k2/m_o = 384 1/s;
-#: the 1 mm/s velocity quantisation gives k2 * 1e-3 = 0.08 A of current noise).
-LINEAR = AxisStudy(
-    kind="linear", axis_class=plant.LinearStage, parameters=LINEAR_STAGE,
-    sine=PAPER_SINE_LINEAR, k1=200.0, k2=80.0, adaptation_time=2.0,
-    known_force=4.0, calibration_speeds=(0.1,),
-    unit="m", error_unit="um", error_scale=1e6)
-
-#: Reference rotary axis: k2 scaled with m_o (~0.005 A s^2/rad) to the same error
-#: dynamics; the 0.096 rad/s velocity quantisation limits it (k2 * 0.096 A of noise).
-ROTARY = AxisStudy(
-    kind="rotary", axis_class=plant.RotaryAxis, parameters=ROTARY_AXIS,
-    sine=PAPER_SINE_ROTARY, k1=200.0, k2=1.0, adaptation_time=2.0,
-    known_force=0.02, calibration_speeds=(1.0,),
-    unit="rad", error_unit="counts", error_scale=65536 / (2.0 * math.pi))
-
-
 def add_arguments(parser):
     """The study's own option: ``--settle``."""
     parser.add_argument("--settle", type=float, default=DEFAULT_SETTLE,
@@ -154,101 +80,7 @@ def add_arguments(parser):
                         help="closed-loop runs in parallel processes (default 2; 1: in turn)")
 
 
-def _log(msg):
-    print(msg, file=sys.stderr, flush=True)
-
-
-# ----------------------------------------------------------------------------- identification
-def identify(study: AxisStudy, seed=0, n=300):
-    """Calibrate phi, acquire ``n`` triples (true newtons), fit Stribeck, build the fuzzy model.
-
-    Parameters
-    ----------
-    study : AxisStudy
-    seed : int
-        Seed of the axis and of the acquisition's sampling.
-    n : int
-        Number of triples.
-
-    Returns
-    -------
-    dict
-        ``calibration``, ``data``, ``fit`` (StribeckFit), ``model``
-        (FuzzyFrictionModel) and ``summary`` (JSON-ready).
-    """
-    t0 = time.perf_counter()
-    cal = calibrate_force_constant(study.new_axis(seed), study.known_force,
-                                   speeds=list(study.calibration_speeds), hold=0.5)
-    data = acquire(study.new_axis(seed), force_constant=cal.phi, n=n, seed=seed)
-    fit = fit_static(data)
-    delta = 0.025 * abs(fit.fc)
-    model = build_fuzzy_model(data, delta=delta)
-    P = study.parameters
-    summary = {
-        "units": data.units,
-        "force_unit": "N" if study.kind == "linear" else "N m",
-        "force_constant_calibrated": cal.phi,
-        "force_constant_nominal": P["force_constant_nominal"],
-        "force_constant_true": P["force_constant"],
-        "known_force": study.known_force,
-        "n_triples": len(data),
-        "static_fit": {k: float(v) for k, v in fit.params().items()},
-        "static_fit_rms": float(fit.rms),
-        "true_static": {k: P[k] for k in ("fc", "fs", "vs", "B", "delta")},
-        "fuzzy_delta": delta,
-        "fuzzy_rules": int(model.rules),
-        "fuzzy_rules_per_direction": list(model.rules_per_direction),
-        "fuzzy_inputs": list(model.inputs),
-        "wall_time_s": time.perf_counter() - t0,
-    }
-    return {"calibration": cal, "data": data, "fit": fit, "model": model, "summary": summary}
-
-
 # ----------------------------------------------------------------------------- controllers
-def backstepping_bandwidth(k1, k2, mass, force_constant, B=0.0):
-    """Gain crossover (Hz) of the backstepping loop's linear part on ``phi / (m s^2 + B s)``.
-
-    With the friction and inertia terms cancelled by ``D_hat``, eq (30) acts on
-    the position error as ``i = k2 de1/dt + (k1 k2 + 1) e1``, a PD; the
-    crossover solves ``|L(j w)| = 1``.
-
-    Parameters
-    ----------
-    k1 : float
-        1/s.
-    k2 : float
-        A s/m.
-    mass : float
-        kg (kg m^2).
-    force_constant : float
-        N/A (N m/A).
-    B : float
-        N s/m (N m s/rad).
-
-    Returns
-    -------
-    float
-        Hz.
-    """
-    from scipy.optimize import brentq
-
-    def mag(w):
-        s = 1j * w
-        return abs((k2 * s + k1 * k2 + 1.0) * force_constant / (mass * s * s + B * s)) - 1.0
-
-    return brentq(mag, 1e-3, 1e6) / (2.0 * math.pi)
-
-
-class _Scaled:
-    """``model(v) * factor``: a friction model converted to other force units."""
-
-    def __init__(self, model, factor):
-        self.model, self.factor = model, float(factor)
-
-    def __call__(self, v):
-        return self.model(v) * self.factor
-
-
 def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RUN_ORDER):
     """The study's controllers.
 
@@ -270,13 +102,7 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
         name -> (controller, one-line description); the backstepping loop's
         crossover (Hz) the PID is designed for.
     """
-    P = study.parameters
-    h = P["control_period"]
-    phiN, mN = P["force_constant_nominal"], P["mass_nominal"]
-    lim = P["current_limit"]
-    ref = study.reference()
-    common = dict(period=h, force_constant_nominal=phiN, mass_nominal=mN, current_limit=lim,
-                  regressor_scale=ref, adaptation_time=study.adaptation_time)
+    common = backstepping_options(study)
 
     def bs(**kw):
         args = dict(common, structure="2", law="c", friction_model=model)
@@ -298,18 +124,14 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
                                  "(28) + (33c), literal regressor (24)"),
         "backstepping-no-model": (lambda: bs(friction_model=None), "(28) + (33c), F_mdl = 0"),
     }
-    fc_hz = backstepping_bandwidth(study.k1, study.k2, mN, phiN, B_fit)
-
-    def pid(ff):
-        kw = dict(crossover_hz=fc_hz, phase_margin_deg=60.0, period=h, output_limit=lim)
-        if ff:
-            # feedforward current F_mdl (true N) / calibrated phi: the PID divides by
-            # phi_N, so hand it the model in nominal newtons (times phi_N / phi_cal)
-            kw.update(feedforward=_Scaled(model, phiN / phi_calibrated))
-        return PID.design(mN, phiN, B_fit, **kw)
-
-    builders["pid"] = (lambda: pid(False), f"PID.design, crossover {fc_hz:.1f} Hz, PM 60 deg")
-    builders["pid-fuzzy-ff"] = (lambda: pid(True), "the same PID + fuzzy feedforward")
+    P = study.parameters
+    fc_hz = backstepping_bandwidth(study.k1, study.k2, P["mass_nominal"],
+                                   P["force_constant_nominal"], B_fit)
+    # feedforward current F_mdl (true N) / calibrated phi (see design_pid)
+    builders["pid"] = (lambda: design_pid(study, B_fit)[0],
+                       f"PID.design, crossover {fc_hz:.1f} Hz, PM 60 deg")
+    builders["pid-fuzzy-ff"] = (lambda: design_pid(study, B_fit, model, phi_calibrated)[0],
+                                "the same PID + fuzzy feedforward")
     for name in which:
         make, desc = builders[name]
         out[name] = (make(), desc)
@@ -385,20 +207,14 @@ def _fmt_params(rec):
 
 def _one_run(spec, name):
     """Build the controller ``name`` afresh and run it; returns (name, Run, wall s)."""
-    import warnings
-
     from ..fuzzy import FuzzyFrictionModel
 
     study, model_json, B_fit, phi_cal, duration, settle, seed = spec
     model = FuzzyFrictionModel.from_json(model_json)
     (c, _), = make_controllers(study, model, B_fit, phi_cal, which=(name,))[0].values()
     axis = study.new_axis(seed)
-    axis.reset(x=0.0, v=0.0)
     t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)   # divergence is in run.diverged
-        run = simulate(axis, c, study.reference(), duration, settle=settle, progress=False,
-                       max_error=4.0 * study.sine[0])
+    run = closed_loop(study, c, duration, settle=settle, axis=axis)
     return name, run, time.perf_counter() - t0
 
 
@@ -413,15 +229,12 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
     """Identification, every run of ``which``, table, npz, figures; returns the summary."""
     out = args.out
     duration = float(args.duration)
-    settle = float(getattr(args, "settle", DEFAULT_SETTLE))
-    if not 0.0 <= settle:
-        raise SystemExit(f"--settle must be >= 0 s, got {settle}")
-    settle_used = settle if settle < duration else 0.5 * duration
+    settle_used = settle_window(getattr(args, "settle", DEFAULT_SETTLE), duration)
 
-    _log(f"[{scenario}] identification: calibration + acquisition (300 triples) + fuzzy model")
+    log(f"[{scenario}] identification: calibration + acquisition (300 triples) + fuzzy model")
     ident = identify(study, seed=args.seed)
-    _log(f"[{scenario}] identification done: phi = {ident['calibration'].phi:.5g}, "
-         f"{ident['summary']['fuzzy_rules']} rules ({ident['summary']['wall_time_s']:.1f} s wall)")
+    log(f"[{scenario}] identification done: phi = {ident['calibration'].phi:.5g}, "
+        f"{ident['summary']['fuzzy_rules']} rules ({ident['summary']['wall_time_s']:.1f} s wall)")
     d = ident["data"]
     write_npz(out / "identification.npz", x=d.x, v=d.v, f=d.f)
     write_json(out / "fuzzy_model.json", json.loads(ident["model"].to_json()))
@@ -438,9 +251,9 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
         c, desc = ctrls[name]
         runs[name] = run
         recs[name] = r = _run_summary(name, run, c, desc, study)
-        _log(f"[{scenario}] {name}: {wall:.1f} s wall, RMS "
-             f"{r['rms_error'] * study.error_scale:.3g} {study.error_unit}"
-             + (f"  DIVERGED: {run.diverged}" if run.diverged else ""))
+        log(f"[{scenario}] {name}: {wall:.1f} s wall, RMS "
+            f"{r['rms_error'] * study.error_scale:.3g} {study.error_unit}"
+            + (f"  DIVERGED: {run.diverged}" if run.diverged else ""))
 
     if jobs == 1:
         for name in which:
@@ -501,3 +314,33 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
         "identification": ident["summary"],
         "runs": recs,
     }
+
+
+def entry_points(study: AxisStudy, name: str, module_name: str):
+    """``run(args)`` and ``main(argv=None)`` of a scenario module that runs this study on ``study``.
+
+    Parameters
+    ----------
+    study : AxisStudy
+        The axis configuration (:data:`LINEAR`, :data:`ROTARY`).
+    name : str
+        The scenario's name (``NAME``), used in the log and the summary.
+    module_name : str
+        The scenario module's ``__name__`` (``main`` runs that module through
+        :func:`testbed.scenarios.common.main_for`).
+
+    Returns
+    -------
+    run, main : callable
+    """
+    import sys
+
+    def run(args) -> dict:
+        """Run the study (see :func:`run_study`); returns the summary."""
+        return run_study(study, args, name)
+
+    def main(argv=None):
+        """Parse ``argv``, run the study, write ``summary.json``; returns the summary."""
+        return main_for(sys.modules[module_name], argv)
+
+    return run, main
