@@ -91,9 +91,20 @@ def _real(name, value, *, positive=False, nonneg=False, unit=""):
     return value
 
 
+#: What the identification routines use of an axis: the :class:`testbed.Axis` interface.
+#: Anything that has it is accepted (e.g. :class:`testbed.drift.FrictionDrift`, which
+#: forwards it), not only an Axis instance.
+_AXIS_METHODS = ("step", "reset")
+_AXIS_ATTRIBUTES = ("control_period", "kind", "stroke", "mass_nominal", "force_constant_nominal",
+                    "current_limit", "encoder_resolution")
+
+
 def _check_axis(axis):
-    if not isinstance(axis, Axis):
-        raise TypeError(f"axis must be a testbed Axis (LinearStage, RotaryAxis), got {axis!r}")
+    missing = [a for a in _AXIS_METHODS if not callable(getattr(axis, a, None))]
+    missing += [a for a in _AXIS_ATTRIBUTES if not hasattr(axis, a)]
+    if missing:
+        raise TypeError(f"axis must be a testbed Axis (LinearStage, RotaryAxis) or have its "
+                        f"interface (missing: {', '.join(missing)}), got {axis!r}")
 
 
 def _progress_fn(progress):

@@ -74,6 +74,22 @@ def test_constant_speed_bad_input():
         VelocityLoop(axis, bandwidth=500.0)
 
 
+def test_axis_check_is_duck_typed():
+    """A wrapper with the Axis interface (FrictionDrift) is accepted; a partial one is not."""
+    from testbed.drift import FrictionDrift, lubricant_warming
+
+    base = tb.LinearStage()
+    drifting = FrictionDrift(base, lubricant_warming(base.friction, 0.3, 1.0))
+    d = constant_speed_test(drifting, [0.1], settle=0.2, hold=0.3)
+    assert len(d) == 2 and np.all(np.isfinite(d.f))
+    assert drifting.updates > 0              # the law really changed during the test
+
+    class NoStep:
+        control_period = 1e-3
+    with pytest.raises(TypeError, match=r"axis must be a testbed Axis .*missing: step, reset"):
+        constant_speed_test(NoStep(), [0.1])
+
+
 # ------------------------------------------------------------------ calibration
 
 
