@@ -15,6 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._validation import check_finite as _finite
+
 __all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint"]
 
 
@@ -37,16 +39,6 @@ class Reference(NamedTuple):
     v: float
     a: float
     j: float
-
-
-def _finite(name, value):
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(f):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return f
 
 
 class Trajectory:

@@ -9,23 +9,13 @@ period and whether it was clipped) and the :class:`testbed.Reference` at
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 
 import numpy as np
 
+from .._validation import check_finite, check_nonnegative, check_positive
+
 __all__ = ["Controller", "check_positive", "check_nonnegative", "check_finite", "model_function"]
-
-
-def check_finite(name, value):
-    """Return ``float(value)``; TypeError/ValueError naming ``name`` otherwise."""
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(f):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return f
 
 
 def _scalar(y):
@@ -54,22 +44,6 @@ def model_function(model, name="friction_model"):
         return lambda v: _scalar(model(v))
     raise TypeError(f"{name} must be None, a friction law with steady_state(v) "
                     f"or a callable model(v), got {type(model).__name__}")
-
-
-def check_positive(name, value, unit=""):
-    """Finite and > 0, else a ValueError naming the parameter and the range."""
-    f = check_finite(name, value)
-    if not f > 0.0:
-        raise ValueError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {value!r}")
-    return f
-
-
-def check_nonnegative(name, value, unit=""):
-    """Finite and >= 0, else a ValueError naming the parameter and the range."""
-    f = check_finite(name, value)
-    if not f >= 0.0:
-        raise ValueError(f"{name} must be >= 0{(' ' + unit) if unit else ''}, got {value!r}")
-    return f
 
 
 class Controller(ABC):
