@@ -85,8 +85,8 @@ def _real(name, value, *, positive=False, nonneg=False, unit=""):
     value = float(value)
     ok = math.isfinite(value) and (not positive or value > 0.0) and (not nonneg or value >= 0.0)
     if not ok:
-        rng = "> 0" if positive else (">= 0" if nonneg else "finite")
-        raise ValueError(f"{name} must be finite and {rng}{' ' + unit if unit else ''}, "
+        rng = " and > 0" if positive else (" and >= 0" if nonneg else "")
+        raise ValueError(f"{name} must be finite{rng}{' ' + unit if unit else ''}, "
                          f"got {value!r}")
     return value
 
