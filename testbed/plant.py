@@ -53,7 +53,9 @@ class Sample(NamedTuple):
     Attributes
     ----------
     t : float
-        Time, s.
+        Sample time, s: ``k T`` after ``k`` control periods since
+        :meth:`Axis.reset`, the control grid (MuJoCo's ``axis.t`` sums the
+        physics steps and agrees within rounding: 1e-13 s after 1 s).
     x : float
         Encoder position, m (rad): quantised, with noise if configured.
     v : float
@@ -384,7 +386,7 @@ class Axis:
         # physics step; then the estimator: last encoder reading, velocity
         # estimate, applied current, saturation flag, time of the last sample
         self._hot.set_state((0.0, 0.0, float(v), 0.0,
-                             self._measure(float(x)), 0.0, 0.0, False, 0.0))
+                             self._measure(float(x)), 0.0, 0.0, False, 0.0, 0))
         mujoco.mj_forward(self.model, self.data)
         return self.sample()
 
@@ -529,7 +531,8 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
     phi = axis.force_constant
     lim = math.inf if axis.current_limit is None else axis.current_limit
     res = axis.encoder_resolution
-    inv_T = 1.0 / axis.control_period
+    T = axis.control_period
+    inv_T = 1.0 / T
     alpha = axis._alpha
     nstep = axis._nstep
     rng = axis._rng
@@ -540,6 +543,7 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
     f_motor = f_fric = v_last = f_load = 0.0
     # estimator state
     xm_prev = v_est = cur = t_last = 0.0
+    k = 0                 # control periods since reset: the sample time is k T
     sat = False
 
     if load is None:
@@ -568,7 +572,7 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
             qfrc[0] -= f + fe
 
     def step(current):
-        nonlocal f_motor, xm_prev, v_est, cur, sat, t_last
+        nonlocal f_motor, xm_prev, v_est, cur, sat, t_last, k
         try:
             i = float(current)
         except (TypeError, ValueError):
@@ -602,15 +606,16 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
         v_est = v
         cur = i
         sat = s
-        t_last = t = data.time
+        k += 1
+        t_last = t = k * T
         return _new_sample(Sample, (t, x, v, i, s))
 
     def get_state():
-        return (f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last)
+        return (f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last, k)
 
     def set_state(state):
-        nonlocal f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last
-        f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last = state
+        nonlocal f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last, k
+        f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last, k = state
 
     return _HotPath(callback, step, get_state, set_state)
 
