@@ -42,8 +42,9 @@ def tracking_error(ax, run, *, error_scale=1e6, error_unit="um", settle=None, la
         # the start from x(0) = 0 is ~1e5 x the tracking error: log beyond 10 units
         ax.set_yscale("symlog", linthresh=10.0)
     if settle:
-        ax.axvline(settle, color="k", ls=":", lw=0.8)
-    ax.set_ylabel(f"e1 = x_d - x [{error_unit}]")
+        ax.axvline(settle, color="k", ls=":", lw=0.8, label=f"metrics window from {settle:g} s")
+        ax.legend(loc="upper right", fontsize=7)
+    ax.set_ylabel(f"e1 = x_d - x [{error_unit}]" + (" (symlog)" if symlog else ""))
     ax.set_xlabel("time [s]")
     return _grid(ax)
 
@@ -74,15 +75,27 @@ def tracking_error_zoom(ax, run, *, t0=None, t1=None, error_scale=1e6, error_uni
             label="encoder error")
     if encoder_resolution:
         for sgn in (-1, 1):
-            ax.axhline(sgn * encoder_resolution * error_scale, color="k", ls="--", lw=0.7)
+            ax.axhline(sgn * encoder_resolution * error_scale, color="k", ls="--", lw=0.7,
+                       label="+-1 encoder count" if sgn > 0 else None)
+    if run.v_ref is not None:
+        _mark_reversals(ax, _reversals(run.t[w], run.v_ref[w]), label="velocity reversal")
     ax.set_xlim(t0, t1)
-    ax.set_ylabel(f"e1 [{error_unit}]")
+    ax.set_ylabel(f"e1 = x_d - x [{error_unit}]")
     ax.set_xlabel("time [s]")
     ax.legend(loc="upper right", fontsize=7)
     return _grid(ax)
 
 
-def adaptive_gains(axes, run):
+def _parameter_label(name, position_unit):
+    """Axis label of an adaptive parameter, with its unit where the name tells it."""
+    if name == "m_o" and position_unit:
+        return f"m_o = m / phi [A s^2/{position_unit}]"
+    if name in ("k", "a"):
+        return f"{name} [-]"
+    return name
+
+
+def adaptive_gains(axes, run, *, position_unit=None):
     """Fig. 7: each adaptive parameter with its ideal value (run's least squares) dashed.
 
     Parameters
@@ -91,6 +104,8 @@ def adaptive_gains(axes, run):
         One per parameter drawn; with more parameters than axes the rest go
         on the last one, normalised by their ideal values.
     run : testbed.Run
+    position_unit : str or None
+        "m" or "rad": gives ``m_o`` its unit (A s^2/m, A s^2/rad) on the label.
     """
     axes = list(np.atleast_1d(axes))
     if run.parameters is None:
@@ -106,13 +121,13 @@ def adaptive_gains(axes, run):
             if ideal is not None:
                 ax.axhline(ideal[j], color=ln.get_color(), ls="--", lw=1.0,
                            label=f"{names[j]}* = {ideal[j]:.4g}")
-            ax.set_ylabel(names[j])
+            ax.set_ylabel(_parameter_label(names[j], position_unit))
         else:
             ax = axes[-1]
             scale = ideal[j] if ideal is not None and ideal[j] != 0 else 1.0
             ax.plot(run.t, run.parameters[:, j] / scale, lw=0.6)
             ax.axhline(1.0, color="k", ls="--", lw=0.8)
-            ax.set_ylabel("theta_j / theta_j*")
+            ax.set_ylabel("theta_j / theta_j* [-]")
         ax.set_xlabel("time [s]")
         ax.legend(loc="best", fontsize=7)
         _grid(ax)
@@ -129,17 +144,19 @@ def motor_current(ax, run, *, current_limit=None):
     current_limit : float or None
         A.
     """
-    ax.plot(run.t, run.current, lw=0.5)
+    ax.plot(run.t, run.current, lw=0.5, label="applied current")
     if current_limit:
         for sgn in (-1, 1):
-            ax.axhline(sgn * current_limit, color="r", ls="--", lw=0.8)
-    ax.set_ylabel("current [A]")
+            ax.axhline(sgn * current_limit, color="r", ls="--", lw=0.8,
+                       label=f"limit +-{current_limit:g} A" if sgn > 0 else None)
+        ax.legend(loc="upper right", fontsize=7)
+    ax.set_ylabel("motor current i [A]")
     ax.set_xlabel("time [s]")
     return _grid(ax)
 
 
 def paper_figures(run, *, error_scale=1e6, error_unit="um", current_limit=None, settle=None,
-                  encoder_resolution=None, title=None):
+                  encoder_resolution=None, position_unit=None, title=None):
     """Figures 5-8 of the paper in one figure (four rows).
 
     Parameters
@@ -153,6 +170,8 @@ def paper_figures(run, *, error_scale=1e6, error_unit="um", current_limit=None, 
         s; the enlarged part is taken after it.
     encoder_resolution : float or None
         m (rad) per count.
+    position_unit : str or None
+        "m" or "rad", for the unit of ``m_o`` (see :func:`adaptive_gains`).
     title : str or None
 
     Returns
@@ -170,7 +189,7 @@ def paper_figures(run, *, error_scale=1e6, error_unit="um", current_limit=None, 
                         encoder_resolution=encoder_resolution)
     ax.set_title("enlarged part (fig. 6)")
     gax = [fig.add_subplot(gs[2, j]) for j in range(p)]
-    adaptive_gains(gax, run)
+    adaptive_gains(gax, run, position_unit=position_unit)
     gax[0].set_title("adaptive gains, ideal dashed (fig. 7)")
     ax = fig.add_subplot(gs[3, :])
     motor_current(ax, run, current_limit=current_limit)
@@ -181,56 +200,209 @@ def paper_figures(run, *, error_scale=1e6, error_unit="um", current_limit=None, 
     return fig
 
 
-def comparison(runs, *, error_scale=1e6, error_unit="um", settle=0.0, title=None):
-    """All controllers: error traces after ``settle`` and bars of RMS/max error and RMS current.
+def _reversals(t, v_ref):
+    """Times (s) at which the reference velocity changes sign, linearly interpolated."""
+    t = np.asarray(t, float)
+    v = np.asarray(v_ref, float)
+    if v.size < 2:
+        return np.empty(0)
+    k = np.nonzero(((v[:-1] > 0) & (v[1:] <= 0)) | ((v[:-1] < 0) & (v[1:] >= 0)))[0]
+    dv = v[k] - v[k + 1]
+    return t[k] + (t[k + 1] - t[k]) * v[k] / np.where(dv != 0, dv, 1.0)
+
+
+def _mark_reversals(ax, times, *, label=None):
+    for j, tr in enumerate(times):
+        ax.axvline(tr, color="0.35", ls="--", lw=0.7, zorder=0,
+                   label=label if j == 0 else None)
+
+
+def _moving_rms(e, n):
+    """Centred moving RMS of ``e`` over ``n`` samples (windows shrink at the ends)."""
+    e = np.asarray(e, float)
+    c = np.concatenate(([0.0], np.cumsum(e * e)))
+    i = np.arange(e.size)
+    lo = np.clip(i - n // 2, 0, e.size)
+    hi = np.clip(i - n // 2 + n, 0, e.size)
+    return np.sqrt(np.maximum(c[hi] - c[lo], 0.0) / np.maximum(hi - lo, 1))
+
+
+def _moving_peak(e, n):
+    """Centred moving max of ``|e|`` over ``n`` samples."""
+    from scipy.ndimage import maximum_filter1d
+    return maximum_filter1d(np.abs(np.asarray(e, float)), size=max(1, n), mode="nearest")
+
+
+def comparison(runs, *, error_scale=1e6, error_unit="um", settle=0.0, window=0.25,
+               ylim=None, title=None):
+    """All controllers after ``settle``: error envelopes, one error row each, and metric bars.
+
+    Top: the moving RMS of each controller's error on one log axis (the
+    dithering averaged out), legend ordered best first with each run's RMS and
+    max error.  Middle: one row per controller, the raw error on one shared
+    linear y scale and shared time axis (the size of each error at a glance;
+    the scale stops at 8 x the median of the runs' peaks, so that one outlier
+    does not flatten the others - a clipped row says so and gives its peak).  Every time axis marks the reference's
+    velocity reversals (dashed), where friction makes the errors.  Bottom: RMS
+    and max error (log scale) and RMS current per controller, values written
+    on the bars.  Metrics are :meth:`testbed.Run.metrics` (after the run's own
+    ``settle``).
 
     Parameters
     ----------
     runs : dict
-        name -> testbed.Run.
+        name -> testbed.Run (same reference).
     error_scale, error_unit : float, str
         As in :func:`tracking_error`.
     settle : float
-        Start of the metrics window, s.
+        Start of the plotted window, s (the metrics window of the study).
+    window : float
+        Length of the moving-RMS window, s (> 0); longer than the dithering's
+        period (~0.05 s on the reference stage), shorter than a reversal's
+        error transient.
+    ylim : float or None
+        Half-height of the rows' common y scale, plotted units (e.g. um);
+        None: automatic (see above).
     title : str or None
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``runs`` is empty or ``window`` is not a positive finite number.
     """
-    fig, (ax, bx) = plt.subplots(2, 1, figsize=(11, 9))
     names = list(runs)
-    rms, mx, irms = [], [], []
-    for name in names:
-        r = runs[name]
+    if not names:
+        raise ValueError("runs must hold at least one Run, got an empty mapping")
+    window = float(window)
+    if not (np.isfinite(window) and window > 0.0):
+        raise ValueError(f"window must be a finite time > 0 s, got {window!r}")
+    n = len(names)
+    colors = {nm: f"C{j % 10}" for j, nm in enumerate(names)}
+    stats = {}
+    for nm in names:
+        m = runs[nm].metrics()
+        stats[nm] = (m["rms_error"] * error_scale, m["max_error"] * error_scale,
+                     m["rms_current"])
+
+    def ok(x):
+        return x is not None and np.isfinite(x)
+
+    order = sorted(names, key=lambda nm: (not ok(stats[nm][0]), stats[nm][0]
+                                          if ok(stats[nm][0]) else 0.0))
+    fig = plt.figure(figsize=(11, 4.0 + 0.9 * n + 0.45 * n + 1.2), layout="constrained")
+    gs = fig.add_gridspec(3, 1, height_ratios=[4.0, 0.9 * n, 0.45 * n + 1.2])
+    ax = fig.add_subplot(gs[0])
+    rows = gs[1].subgridspec(n, 1, hspace=0.0).subplots(sharex=True, sharey=True)
+    rows = np.atleast_1d(rows)
+    rows[0].sharex(ax)
+    gb = gs[2].subgridspec(1, 2, width_ratios=[2.0, 1.0])
+    bx = fig.add_subplot(gb[0])
+    cx = fig.add_subplot(gb[1], sharey=bx)
+
+    ref = runs[names[0]]
+    w0 = ref.t >= settle
+    rev = _reversals(ref.t[w0], ref.v_ref[w0]) if ref.v_ref is not None else np.empty(0)
+    peaks = {}
+    for nm in names:
+        r = runs[nm]
         w = r.t >= settle
-        ax.plot(r.t[w], r.error[w] * error_scale, lw=0.5, label=name)
-        m = r.metrics()
-        rms.append(m["rms_error"] * error_scale)
-        mx.append(m["max_error"] * error_scale)
-        irms.append(m["rms_current"])
-    ax.set_yscale("symlog", linthresh=1.0)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"e1 [{error_unit}] (symlog)")
-    ax.set_title(f"tracking error after {settle:g} s")
-    ax.legend(loc="upper right", fontsize=7, ncol=3)
+        if not np.any(w):
+            continue
+        t, e = r.t[w], r.error[w] * error_scale
+        dt = float(np.median(np.diff(t))) if t.size > 1 else window
+        k = int(min(max(1, round(window / dt)), t.size))
+        rms, mx, _ = stats[nm]
+        ax.plot(t, _moving_rms(e, k), lw=1.3, color=colors[nm],
+                label=f"{nm}: RMS {rms:.3g}, max {mx:.3g} {error_unit}")
+        row = rows[names.index(nm)]
+        row.plot(t, e, lw=0.6, color=colors[nm])
+        peaks[nm] = float(np.max(np.abs(e)))
+    # legend best first
+    h, lab = ax.get_legend_handles_labels()
+    by = dict(zip([s.split(":")[0] for s in lab], zip(h, lab)))
+    hl = [by[nm] for nm in order if nm in by]
+    _mark_reversals(ax, rev)
+    if len(rev):
+        hl.append((ax.lines[-1], "velocity reversal (v_d = 0)"))
+    ax.set_xlim(settle if ref.t.size and settle > ref.t[0] else (ref.t[0] if ref.t.size else 0),
+                max((float(runs[nm].t[-1]) + float(runs[nm].t[-1] - runs[nm].t[-2])
+                     for nm in names if len(runs[nm]) > 1), default=1.0))
+    ax.set_yscale("log")
+    ax.set_ylabel(f"moving RMS of e1 [{error_unit}]")
+    best = order[0]
+    ax.set_title(f"tracking error after {settle:g} s: moving RMS over {window:g} s "
+                 f"(best RMS: {best}, {stats[best][0]:.3g} {error_unit})")
+    if hl:
+        ax.legend(*zip(*hl), loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3,
+                  fontsize=7.5, title="best RMS first", title_fontsize=7.5)
     _grid(ax)
-    xs = np.arange(len(names))
-    wdt = 0.28
-    bx.bar(xs - wdt, rms, wdt, label=f"RMS error [{error_unit}]")
-    bx.bar(xs, mx, wdt, label=f"max error [{error_unit}]")
-    bx.set_yscale("log")
-    bx.set_ylabel(f"error [{error_unit}]")
-    cx = bx.twinx()
-    cx.bar(xs + wdt, irms, wdt, color="C2", label="RMS current [A]")
-    cx.set_ylabel("RMS current [A]")
-    bx.set_xticks(xs)
-    bx.set_xticklabels(names, rotation=25, ha="right", fontsize=8)
-    h1, l1 = bx.get_legend_handles_labels()
-    h2, l2 = cx.get_legend_handles_labels()
-    bx.legend(h1 + h2, l1 + l2, loc="upper left", fontsize=7)
+    ax.tick_params(labelbottom=False)
+
+    if ylim is not None:
+        lim = float(ylim)
+        if not (np.isfinite(lim) and lim > 0.0):
+            raise ValueError(f"ylim must be a finite value > 0 {error_unit}, got {ylim!r}")
+    else:
+        pk = np.array([p for p in peaks.values() if np.isfinite(p)])
+        lim = 1.08 * min(pk.max(), 8.0 * np.median(pk)) if pk.size and pk.max() > 0 else 1.0
+    for j, (nm, row) in enumerate(zip(names, rows)):
+        _mark_reversals(row, rev)
+        row.axhline(0.0, color="k", lw=0.5)
+        row.set_ylim(-lim, lim)
+        rms, mx, _ = stats[nm]
+        clip = (f"   (clipped at +-{lim:.3g}: peak {peaks[nm]:.3g} {error_unit})"
+                if peaks.get(nm, 0.0) > lim else "")
+        row.text(0.005, 0.93, f"{nm}   RMS {rms:.3g} {error_unit}, max {mx:.3g} {error_unit}"
+                 + clip,
+                 transform=row.transAxes, va="top", ha="left", fontsize=7.5,
+                 bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=colors[nm], alpha=0.85))
+        row.tick_params(labelsize=7, labelbottom=(j == n - 1))
+        _grid(row)
+    rows[n // 2].set_ylabel(f"e1 = x_d - x [{error_unit}], same scale in every row")
+    rows[-1].set_xlabel("time [s]")
+
+    ys = np.arange(n)
+    hgt = 0.38
+    rms = np.array([stats[nm][0] for nm in names], float)
+    mx = np.array([stats[nm][1] for nm in names], float)
+    irms = np.array([stats[nm][2] for nm in names], float)
+    col = [colors[nm] for nm in names]
+    bx.barh(ys - hgt / 2, np.where(np.isfinite(rms), rms, np.nan), hgt, color=col,
+            label=f"RMS error [{error_unit}]")
+    bx.barh(ys + hgt / 2, np.where(np.isfinite(mx), mx, np.nan), hgt, color=col, alpha=0.35,
+            edgecolor=col, hatch="//", label=f"max |error| [{error_unit}]")
+    for y, a, b in zip(ys, rms, mx):
+        for yy, val in ((y - hgt / 2, a), (y + hgt / 2, b)):
+            bx.text(val if np.isfinite(val) else 1.0, yy, f" {val:.3g}" if np.isfinite(val)
+                    else " n/a", va="center", ha="left", fontsize=7)
+    bx.set_xscale("log")
+    fin = np.concatenate([rms[np.isfinite(rms) & (rms > 0)], mx[np.isfinite(mx) & (mx > 0)]])
+    if fin.size:
+        bx.set_xlim(0.5 * fin.min(), 4.0 * fin.max())
+    bx.set_yticks(ys)
+    bx.set_yticklabels(names, fontsize=8)
+    for lbl in bx.get_yticklabels():
+        if lbl.get_text() == best:
+            lbl.set_fontweight("bold")
+    bx.invert_yaxis()
+    bx.set_xlabel(f"tracking error after {settle:g} s [{error_unit}] (log)")
+    bx.set_title("RMS (solid) and max (hatched) tracking error", fontsize=9)
     _grid(bx)
+    cx.barh(ys, np.where(np.isfinite(irms), irms, np.nan), 0.6, color=col, alpha=0.8)
+    for y, val in zip(ys, irms):
+        cx.text(val if np.isfinite(val) else 0.0, y,
+                f" {val:.3f} A" if np.isfinite(val) else " n/a", va="center", ha="left",
+                fontsize=7)
+    fin = irms[np.isfinite(irms)]
+    cx.set_xlim(0.0, 1.3 * fin.max() if fin.size and fin.max() > 0 else 1.0)
+    cx.tick_params(labelleft=False)
+    cx.set_xlabel(f"RMS current after {settle:g} s [A]")
+    cx.set_title("RMS motor current", fontsize=9)
+    _grid(cx)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     return fig
