@@ -242,8 +242,9 @@ def comparison(runs, *, error_scale=1e6, error_unit="um", settle=0.0, window=0.2
     max error.  Middle: one row per controller, the raw error on one shared
     linear y scale and shared time axis (the size of each error at a glance;
     the scale stops at 8 x the median of the runs' peaks, so that one outlier
-    does not flatten the others - a clipped row says so and gives its peak).  Every time axis marks the reference's
-    velocity reversals (dashed), where friction makes the errors.  Bottom: RMS
+    does not flatten the others - a clipped row says so and gives its peak).
+    Every time axis marks the reference's velocity reversals (dashed), where
+    friction makes the errors.  Bottom: RMS
     and max error (log scale) and RMS current per controller, values written
     on the bars.  Metrics are :meth:`testbed.Run.metrics` (after the run's own
     ``settle``).
