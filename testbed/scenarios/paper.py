@@ -291,6 +291,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
                                      else next(iter(runs.values())),
                                      error_scale=s, error_unit=study.error_unit,
                                      current_limit=lim, settle=settle_used,
+                                     position_unit=study.unit,
                                      encoder_resolution=study.encoder_resolution,
                                      title=f"{scenario}: backstepping (28) + (33c), fuzzy model")
         save_figure(fig, out / "fig5-8_backstepping-fuzzy.png")
