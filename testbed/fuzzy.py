@@ -44,6 +44,8 @@ _GRID_POINTS = 200          # points of an action curve used for relevance and L
 _HUBER_K = 1.345            # Huber tuning constant (95 % efficiency at the normal law)
 _BISQUARE_C = 4.685         # Tukey bisquare constant (95 % efficiency at the normal law)
 _LOCAL_CAP = 0.5          # SIFM rule width cap, times |x_k| (see _sifm_matrix)
+_NOISE_FACTOR = 0.75       # default delta: times the robust noise scale (see _default_delta)
+_RANGE_FLOOR = 0.01        # default delta: at least this fraction of the f range
 
 
 class NotFittedError(ValueError, AttributeError):
@@ -641,6 +643,28 @@ def _mad_scale(r):
     return s if s > 0.0 else max(float(np.std(r)), 1e-12)
 
 
+def _default_delta(frange, resid):
+    """Default LLP accuracy ``delta`` (N): ``max(0.01 * frange, 0.75 * sigma)``.
+
+    ``sigma = 1.4826 * MAD(resid)`` is a robust estimate of the noise standard
+    deviation of the data, from the residuals ``f - c(v)`` (minus the position
+    curve when position is relevant) of the SIFM action curves, the
+    first fit of the pipeline; the median absolute deviation ignores outliers
+    and the few samples near ``v = 0`` where the curve is biased.  The SIFM
+    averages about 16 samples at each point (:func:`default_width`), so the
+    action curve carries noise of about ``sigma / 4``; ``0.75 * sigma`` is three
+    times that: a line is split only where it misses the curve by more than
+    the curve's own noise can explain, so rules follow the friction, not the
+    noise.  (The factor 0.75 was checked against 0.6-1.0 on the synthetic
+    benchmark, on its 20 seeds and on 80 held-out seeds; see
+    ``benchmarks/FUZZY.md``.)  The floor ``0.01 * frange`` (``frange`` the 1-99 %
+    quantile range of f, the former default) keeps the number of rules
+    bounded for nearly noiseless data.
+    """
+    sigma = 1.4826 * float(np.median(np.abs(resid - np.median(resid))))
+    return max(_RANGE_FLOOR * frange, _NOISE_FACTOR * sigma)
+
+
 # --------------------------------------------------------------------------- the model
 class FuzzyFrictionModel:
     """TSK fuzzy friction model, eqs (15)-(18), built from LLPs and trained.
@@ -691,8 +715,14 @@ class FuzzyFrictionModel:
     Parameters
     ----------
     delta : float, optional
-        LLP accuracy, N (or N m), finite and > 0.  ``None``: 1 % of the robust
-        output range (1-99 % quantiles of f).  Smaller gives more rules.
+        LLP accuracy, N (or N m), finite and > 0.  Smaller gives more rules.
+        ``None``: tied to the data's noise, ``max(0.01 * range(f), 0.75 * sigma)``
+        with ``range(f)`` the 1-99 % quantile range of f and ``sigma`` the robust
+        noise scale (1.4826 times the median absolute deviation of the
+        residuals about the SIFM action curves): three times the noise left in
+        an action curve that averages about 16 samples, so that LLPs follow
+        the friction and not the noise; the range floor applies to nearly
+        noiseless data.  The value used is ``delta_``.
     approximation : {"mean-square", "uniform"}, optional
         Norm of the piecewise-linear approximation (RMS or max abs error).
     training : {"robust", "hybrid", None}, optional
@@ -847,18 +877,24 @@ class FuzzyFrictionModel:
                              f"{nz_unique}")
         q = np.quantile(f_all, [0.01, 0.99])
         frange = float(q[1] - q[0])
-        if self.delta is None:
-            if not frange > 0.0:
-                raise ValueError("delta=None needs a non-constant f to scale to; pass delta")
-            delta = 0.01 * frange
-        else:
-            delta = float(self.delta)
+        if self.delta is None and not frange > 0.0:
+            raise ValueError("delta=None needs a non-constant f to scale to; pass delta")
         sifm_b = 2.0 if self.b is None else float(self.b)
 
         rel, _vc_local, resid = _relevance_core(data, self.seed, self.a, sifm_b, 50, 0.99, 0.05)
         # the velocity LLPs start from the paper's SIFM (eq 12, uncapped widths)
         vc = _velocity_curves(v_all, f_all, self.a, sifm_b)
         use_position = rel["position"].relevant
+        if use_position:
+            ax = default_width(x_all) if self.a is None else self.a
+            grid_x = np.linspace(x_all.min(), x_all.max(), _GRID_POINTS)
+            curve_x = _sifm_matrix(x_all, grid_x, ax, sifm_b, local=True) @ resid
+        if self.delta is None:
+            # residual of the SIFM fit: velocity curve (in resid) and position curve removed
+            noise = resid - np.interp(x_all, grid_x, curve_x) if use_position else resid
+            delta = _default_delta(frange, noise)
+        else:
+            delta = float(self.delta)
 
         # action curves and LLPs per direction
         curves = {"velocity": {}, "position": None}
@@ -874,13 +910,10 @@ class FuzzyFrictionModel:
             llps[("velocity", side)] = pieces
             blocks.append(self._block_from_llps("velocity", side, pieces, grid))
         if use_position:
-            ax = default_width(x_all) if self.a is None else self.a
-            grid = np.linspace(x_all.min(), x_all.max(), _GRID_POINTS)
-            curve = _sifm_matrix(x_all, grid, ax, sifm_b, local=True) @ resid
-            curves["position"] = (grid, curve)
-            pieces = self._llps(grid, curve, delta, x_all)
+            curves["position"] = (grid_x, curve_x)
+            pieces = self._llps(grid_x, curve_x, delta, x_all)
             llps[("position", 0)] = pieces
-            blocks.append(self._block_from_llps("position", 0, pieces, grid))
+            blocks.append(self._block_from_llps("position", 0, pieces, grid_x))
 
         self.history_ = []
         self.validation_error_ = None
@@ -1312,7 +1345,9 @@ def build_fuzzy_model(data, delta=None, **kw):
     data : FrictionData
         Triples of eq (10), N or N m.
     delta : float, optional
-        LLP accuracy, N (or N m), > 0; default 1 % of the output range.
+        LLP accuracy, N (or N m), > 0; default (None)
+        ``max(0.01 * range(f), 0.75 * sigma)``, ``sigma`` the data's robust noise
+        scale, see :class:`FuzzyFrictionModel`.
     **kw
         Other :class:`FuzzyFrictionModel` hyperparameters.
 

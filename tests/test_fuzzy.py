@@ -251,6 +251,61 @@ def test_two_input_model_with_ripple():
     assert np.array_equal(m2.predict(V_EVAL, x), m.predict(V_EVAL, x))
 
 
+# ----------------------------------------------------------------------------- default delta
+# delta=None -> max(0.01 * range(f), 0.75 * sigma), sigma = 1.4826 * MAD of the residuals
+# about the SIFM action curves (range(f): 1-99 % quantile range)
+def f_range(d):
+    q = np.quantile(d.f, [0.01, 0.99])
+    return float(q[1] - q[0])
+
+
+@pytest.mark.parametrize("noise", [0.05, 0.1])
+def test_default_delta_follows_the_noise(noise):
+    d = make_data(0, noise=noise)
+    delta = build_fuzzy_model(d).delta_
+    # sigma comes from 600 residuals (MAD: ~3 % sampling error) about a smoothed curve
+    # that slightly misses the Stribeck dip, which biases it up (measured +3..+20 % at
+    # noise 0.05 on seeds 0-5, less at 0.1): hence 0.9..1.3 times 0.75 * noise
+    assert 0.9 * 0.75 * noise < delta < 1.3 * 0.75 * noise
+    assert delta > 0.01 * f_range(d)          # the noise term decides, not the floor
+
+
+def test_default_delta_floor_for_noiseless_data():
+    d = make_data(0, noise=0.0)
+    # no noise: the residual is the SIFM's own small bias, so the range floor applies
+    # (same arithmetic as the model: equal up to rounding)
+    assert build_fuzzy_model(d).delta_ == pytest.approx(0.01 * f_range(d), rel=1e-12)
+
+
+def test_default_delta_ignores_outliers():
+    clean = build_fuzzy_model(make_data(0)).delta_
+    dirty = build_fuzzy_model(make_data(0, outliers=0.05)).delta_
+    # 5 % outliers of 0.3..0.6 N move the MAD by 5-20 %; the standard deviation would
+    # grow 2.2-fold (sqrt(0.05^2 + 0.05 * 0.45^2) / 0.05)
+    assert clean < dirty < 1.3 * clean
+
+
+def test_default_delta_scales_with_the_force_unit():
+    d = make_data(0)
+    d10 = FrictionData(d.x, d.v, 10.0 * d.f)
+    # quantiles, MAD and the SIFM are all linear in f: exact up to rounding
+    assert build_fuzzy_model(d10).delta_ == pytest.approx(10.0 * build_fuzzy_model(d).delta_,
+                                                          rel=1e-9)
+
+
+def test_default_delta_excludes_a_relevant_position_term():
+    m = build_fuzzy_model(make_data(9, ripple=1.0))
+    assert m.inputs == ("position", "velocity")
+    # a scale of the velocity residual alone would include the 1 N ripple:
+    # 0.75 * sqrt(0.05^2 + 0.5) = 0.53 N; with the position curve removed it is
+    # several times smaller (measured 0.10-0.13 N on seeds 0-2 and 9)
+    assert m.delta_ < 0.25
+
+
+def test_explicit_delta_is_used_as_given():
+    assert build_fuzzy_model(make_data(0), delta=0.05).delta_ == 0.05
+
+
 # ----------------------------------------------------------------------------- errors
 def test_unfitted_model_refuses():
     m = FuzzyFrictionModel(delta=0.05)
