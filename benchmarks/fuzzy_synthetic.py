@@ -115,7 +115,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     methods = [
-        ("testbed, default (delta=None -> 1 % of f range), robust", ours()),
+        ("testbed, default (delta=None -> max(1 % of f range, 0.75 noise sigma)), robust", ours()),
         ("testbed, delta=0.05 N, robust", ours(delta=0.05)),
         ("testbed, delta=0.02 N, robust", ours(delta=0.02)),
         ("testbed, delta=0.05 N, hybrid (ANFIS rule, LS)", ours(delta=0.05, training="hybrid")),

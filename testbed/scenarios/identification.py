@@ -65,7 +65,8 @@ def add_arguments(ap):
                     help="fraction of the triples replaced by gross outliers, [0, 0.5) "
                          "(default 0)")
     ap.add_argument("--delta", type=float, default=None,
-                    help="LLP accuracy delta, N (N m); default 1 %% of the friction range")
+                    help="LLP accuracy delta, N (N m); default max(1 %% of the friction "
+                         "range, 0.75 x the robust noise estimate)")
     ap.add_argument("--max-rules", type=int, default=4,
                     help="cap on the rules of each rule set (default 4 per direction)")
     ap.add_argument("--levels", type=int, default=20,
