@@ -70,11 +70,22 @@ class Kernel:
     get_state, set_state : callable
         Read and write the internal state (a tuple of floats; empty for
         stateless laws), for snapshots.
+    inline : callable or None
+        For the reference configuration only (LuGre + ripple, no viscous
+        part): ``inline(host, chain, xbuf, vbuf, fbuf)`` returns
+        ``(callback, get_last, set_last)``: the same kernel written out as a
+        simulator callback ``callback(m, d)`` that reads ``x = xbuf[0]``,
+        ``v = vbuf[0]`` and subtracts the force from ``fbuf[0]``, acting only
+        when ``m is host`` and handing other calls to ``chain[0]``; and access
+        to the ``(F, v)`` of its last call.  Saving the Python call of ``fn``
+        is worth about 0.1 of the plant's per-step cost ratio
+        (BENCHMARKS.md).  It shares the state of ``fn``.
     """
 
     fn: Callable[[float, float, float], float]
     get_state: Callable[[], tuple]
     set_state: Callable[[tuple], None]
+    inline: Callable | None = None
 
 
 def _stateless(fn) -> Kernel:
@@ -484,8 +495,47 @@ class LuGre(FrictionLaw):
                 return (un + s1 * (v - r * un)
                         + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
 
+            def inline(host, chain, xbuf, vbuf, fbuf):
+                # fn's body, written out (keep the two identical; a test
+                # checks they give bit-identical trajectories)
+                f_last = v_last = 0.0
+
+                def callback(m, d):
+                    nonlocal u, f_last, v_last
+                    if m is not host:
+                        prev = chain[0]
+                        if prev is not None:
+                            prev(m, d)
+                        return
+                    x = xbuf[0]
+                    v_last = v = vbuf[0]
+                    if v == 0.0:
+                        f = u + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2)
+                    else:
+                        g = fc + dfs * exp(v * v * mk)
+                        if v > 0.0:
+                            r = v / g
+                            uss = g
+                        else:
+                            r = -v / g
+                            uss = -g
+                        u = un = uss + (u - uss) * exp(r * ms0h)
+                        f = (un + s1 * (v - r * un)
+                             + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
+                    f_last = f
+                    fbuf[0] -= f
+
+                def get_last():
+                    return f_last, v_last
+
+                def set_last(f, v):
+                    nonlocal f_last, v_last
+                    f_last, v_last = f, v
+                return callback, get_last, set_last
+
             if B:
                 core = fn
+                inline = None
 
                 def fn(x, v, fa):
                     return core(x, v, fa) + B * v
@@ -503,7 +553,7 @@ class LuGre(FrictionLaw):
                     u = float(state[1])
                 else:
                     u = float(state[0]) * s0
-            return Kernel(fn, get_state, set_state)
+            return Kernel(fn, get_state, set_state, inline)
         if delta == 2.0:
             def gfun(v):
                 return fc + dfs * exp(-k * v * v)

@@ -357,7 +357,7 @@ class Axis:
         """Compile the friction law and the drive into the hot path."""
         self._kernel = self.friction.kernel(self.timestep, self.mass, include_viscous=False)
         self._chain = [None]
-        self._hot = _hot_path(self, self._kernel.fn, self._chain)
+        self._hot = _hot_path(self, self._kernel, self._chain)
         self._callback = self._hot.callback
         self._step = self._hot.step
         self._qpos = memoryview(self.data.qpos)
@@ -514,13 +514,16 @@ class _HotPath(NamedTuple):
     set_state: Callable
 
 
-def _hot_path(axis: Axis, fn, chain) -> _HotPath:
+def _hot_path(axis: Axis, kernel, chain) -> _HotPath:
     """Build the passive callback and the per-period step of ``axis``.
 
     Everything the two need per call lives in closure cells (the fastest
     variable access Python has); the axis reads and writes that state only
-    through ``get_state``/``set_state``.
+    through ``get_state``/``set_state``.  Without a load, a kernel that
+    offers ``inline`` (the reference LuGre + ripple) is the callback itself;
+    otherwise the callback wraps ``kernel.fn``.
     """
+    fn = kernel.fn
     model, data = axis.model, axis.data
     qpos = memoryview(data.qpos)
     qvel = memoryview(data.qvel)
@@ -539,14 +542,24 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
     noise = axis.noise
     normal = rng.standard_normal if rng is not None else None
     supported = SUPPORTED_INTEGRATORS
-    # state of the last physics step
+    # state of the last physics step: motor force, friction (B excluded),
+    # velocity, load
     f_motor = f_fric = v_last = f_load = 0.0
     # estimator state
     xm_prev = v_est = cur = t_last = 0.0
     k = 0                 # control periods since reset: the sample time is k T
     sat = False
 
-    if load is None:
+    def get_last():
+        return f_fric, v_last
+
+    def set_last(f, v):
+        nonlocal f_fric, v_last
+        f_fric, v_last = f, v
+
+    if load is None and kernel.inline is not None:
+        callback, get_last, set_last = kernel.inline(model, chain, qpos, qvel, qfrc)
+    elif load is None:
         def callback(m, d):
             nonlocal f_fric, v_last
             if m is not model:
@@ -611,11 +624,12 @@ def _hot_path(axis: Axis, fn, chain) -> _HotPath:
         return _new_sample(Sample, (t, x, v, i, s))
 
     def get_state():
-        return (f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last, k)
+        return (f_motor, *get_last(), f_load, xm_prev, v_est, cur, sat, t_last, k)
 
     def set_state(state):
-        nonlocal f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last, k
-        f_motor, f_fric, v_last, f_load, xm_prev, v_est, cur, sat, t_last, k = state
+        nonlocal f_motor, f_load, xm_prev, v_est, cur, sat, t_last, k
+        f_motor, f, v, f_load, xm_prev, v_est, cur, sat, t_last, k = state
+        set_last(f, v)
 
     return _HotPath(callback, step, get_state, set_state)
 

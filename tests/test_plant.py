@@ -500,3 +500,21 @@ def test_no_stroke_no_end_stops():
     for k in range(2000):
         axis.step(1.0)
     assert axis.x > 2.0 * LINEAR_STAGE["stroke"]
+
+
+def test_inlined_fast_lane_equals_generic_kernel():
+    """The reference stage's callback is LuGre + ripple written out inline
+    (``Kernel.inline``); a zero load forces the generic lane, which calls
+    ``kernel.fn``.  The two must give bit-identical trajectories (same
+    floating-point operations in the same order)."""
+    fast = tb.LinearStage()
+    generic = tb.LinearStage(load=lambda t, x, v: 0.0)
+    assert fast._kernel.inline is not None
+    assert "inline" in fast._callback.__qualname__
+    assert "inline" not in generic._callback.__qualname__
+    for k in range(1500):
+        i = 0.6 * math.sin(2.0 * math.pi * k * 1e-3)
+        a, b = fast.step(i), generic.step(i)
+        assert a == b
+        assert fast.friction_force == generic.friction_force
+    assert fast.friction_state == generic.friction_state
