@@ -480,24 +480,8 @@ class LuGre(FrictionLaw):
             mk, ms0h = -k, -s0h
             u = 0.0
 
-            def fn(x, v, fa):
-                nonlocal u
-                if v == 0.0:
-                    return u + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2)
-                g = fc + dfs * exp(v * v * mk)
-                if v > 0.0:
-                    r = v / g
-                    uss = g
-                else:
-                    r = -v / g
-                    uss = -g
-                u = un = uss + (u - uss) * exp(r * ms0h)
-                return (un + s1 * (v - r * un)
-                        + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
-
             def inline(host, chain, xbuf, vbuf, fbuf):
-                # fn's body, written out (keep the two identical; a test
-                # checks they give bit-identical trajectories)
+                # the one copy of the math; fn below runs it through buffers
                 f_last = v_last = 0.0
 
                 def callback(m, d):
@@ -532,6 +516,18 @@ class LuGre(FrictionLaw):
                     nonlocal f_last, v_last
                     f_last, v_last = f, v
                 return callback, get_last, set_last
+
+            # fn(x, v, fa): the same callback on private buffers (F = -(0 - F)
+            # exactly), so the generic lanes and the fast lane share the math
+            own, xb, vb, fb = object(), [0.0], [0.0], [0.0]
+            run, _, _ = inline(own, [None], xb, vb, fb)
+
+            def fn(x, v, fa):
+                xb[0] = x
+                vb[0] = v
+                fb[0] = 0.0
+                run(own, None)
+                return -fb[0]
 
             if B:
                 core = fn
