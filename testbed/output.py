@@ -11,12 +11,13 @@ import json
 import math
 import os
 import tempfile
+from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["new_run_dir", "write_json", "write_npz", "save_figure", "to_jsonable"]
+__all__ = ["new_run_dir", "atomic_path", "write_json", "write_npz", "save_figure", "to_jsonable"]
 
 
 def new_run_dir(name: str, out: str | os.PathLike | None = None) -> Path:
@@ -34,12 +35,43 @@ def new_run_dir(name: str, out: str | os.PathLike | None = None) -> Path:
     return path
 
 
-def _atomic(path: Path, suffix: str):
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextmanager
+def atomic_path(path, suffix: str = ".tmp"):
+    """Yield a temporary path beside ``path``; rename it into place if the block succeeds.
+
+    The one place results are written: the temporary file is hidden
+    (``.NAME.XXXX``), made readable as the umask allows (``mkstemp`` alone
+    would leave it 0600), renamed over ``path`` atomically on success and
+    removed on any exception, so an interrupted write never leaves a
+    half-written result.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_path(d / "a.txt") as tmp:
+    ...     _ = tmp.write_text("hello")
+    >>> sorted(p.name for p in d.iterdir())
+    ['a.txt']
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     os.close(fd)
-    return path, Path(tmp)
+    tmp = Path(tmp)
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def to_jsonable(obj):
@@ -62,40 +94,27 @@ def to_jsonable(obj):
 
 def write_json(path, obj) -> Path:
     """Write ``obj`` as indented JSON atomically."""
-    path, tmp = _atomic(path, ".tmp")
-    try:
+    with atomic_path(path, ".tmp") as tmp:
         with open(tmp, "w") as fh:
             json.dump(to_jsonable(obj), fh, indent=2, sort_keys=False)
             fh.write("\n")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return Path(path)
 
 
 def write_npz(path, **arrays) -> Path:
     """Write arrays to a compressed ``.npz`` atomically."""
-    path, tmp = _atomic(path, ".npz")
-    try:
+    with atomic_path(path, ".npz") as tmp:
         np.savez_compressed(tmp, **arrays)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return Path(path)
 
 
 def save_figure(fig, path, dpi: int = 120) -> Path:
     """Save a matplotlib figure as PNG atomically and close it."""
     import matplotlib.pyplot as plt
 
-    path, tmp = _atomic(path, ".png")
     try:
-        fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
-        os.replace(tmp, path)
+        with atomic_path(path, ".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
     finally:
         plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return Path(path)

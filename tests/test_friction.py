@@ -15,7 +15,7 @@ from testbed.parameters import LINEAR_STAGE, LUGRE_CANONICAL as C
 
 def test_friction_doctests():
     # ELLIPSIS: the Ripple example prints 0.13522... on purpose
-    res = doctest.testmod(testbed.friction, optionflags=doctest.ELLIPSIS)
+    res = doctest.testmod(testbed.friction.laws, optionflags=doctest.ELLIPSIS)
     assert res.attempted > 0 and res.failed == 0
 
 

@@ -1,0 +1,219 @@
+"""The one rule for arguments at the package's boundary.
+
+Every public entry point checks its arguments with these helpers, so that a
+bad value is refused where the user wrote it, with one message style::
+
+    <parameter> must be <what is allowed> [<unit>], got <value as given>
+
+for example ``mass must be > 0 kg, got -1.0`` or ``seed must be an integer
+>= 0 or None, got 'a' (str)``.
+
+A number is a real number that is not a string and not a bool; numpy scalars
+and 0-d arrays count as numbers.  Numbers must be finite unless a helper says
+otherwise.
+
+Examples
+--------
+>>> real("mass", 2.5, gt=0.0, unit="kg")
+2.5
+>>> real("mass", -1, gt=0.0, unit="kg")
+Traceback (most recent call last):
+...
+ValueError: mass must be > 0 kg, got -1
+>>> real("mass", "2.5", gt=0.0, unit="kg")
+Traceback (most recent call last):
+...
+TypeError: mass must be a real number > 0 kg, got '2.5' (str)
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+import numpy as np
+
+__all__ = ["real", "positive", "nonnegative", "integer", "seed", "choice", "vector",
+           "describe_range", "is_number"]
+
+
+def _show(value) -> str:
+    """The value as the user wrote it: its repr, with the type for non-numbers."""
+    text = repr(value)
+    if len(text) > 80:
+        text = text[:77] + "..."
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (Real, np.ndarray)):
+        return f"{text} ({type(value).__name__})"
+    return text
+
+
+def is_number(value) -> bool:
+    """Whether ``value`` is a real number: int, float, numpy scalar or 0-d array; not bool/str."""
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    if isinstance(value, np.ndarray):
+        return value.ndim == 0 and value.dtype.kind in "iuf"
+    return isinstance(value, Real)
+
+
+def describe_range(gt=None, ge=None, lt=None, le=None, unit: str = "") -> str:
+    """The allowed range as text: ``"> 0 kg"``, ``"in [0, 1]"``, ``""`` (any value).
+
+    Examples
+    --------
+    >>> describe_range(gt=0.0, unit="s")
+    '> 0 s'
+    >>> describe_range(ge=0, lt=1)
+    'in [0, 1)'
+    """
+    lo = (gt, "(") if gt is not None else ((ge, "[") if ge is not None else None)
+    hi = (lt, ")") if lt is not None else ((le, "]") if le is not None else None)
+    u = f" {unit}" if unit else ""
+    if lo is not None and hi is not None:
+        return f"in {lo[1]}{lo[0]:g}, {hi[0]:g}{hi[1]}{u}"
+    if lo is not None:
+        return f"{'>' if lo[1] == '(' else '>='} {lo[0]:g}{u}"
+    if hi is not None:
+        return f"{'<' if hi[1] == ')' else '<='} {hi[0]:g}{u}"
+    return unit and f"in {unit}"
+
+
+def real(name: str, value, *, gt=None, ge=None, lt=None, le=None, unit: str = "",
+         allow_none: bool = False, finite: bool = True):
+    """Return ``value`` as a float after checking it; raise naming ``name`` otherwise.
+
+    Parameters
+    ----------
+    name : str
+        The parameter as the user wrote it (``"mass"``, ``"--duration"``).
+    value : object
+        What the user gave.
+    gt, ge, lt, le : float, optional
+        Strict or inclusive bounds.
+    unit : str, optional
+        Unit shown in the message (``"kg"``, ``"N s/m"``).
+    allow_none : bool, optional
+        Accept ``None`` (returned as is).
+    finite : bool, optional
+        Refuse NaN and infinities (default).  With ``finite=False`` NaN is
+        still refused; an infinity must satisfy the bounds.
+
+    Returns
+    -------
+    float or None
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not a real number (a string, a bool, an array, ...).
+    ValueError
+        Not finite, or outside the range.
+    """
+    if value is None and allow_none:
+        return None
+    rng = describe_range(gt, ge, lt, le, unit)
+    none = " or None" if allow_none else ""
+    if not is_number(value):
+        what = f"a real number{' ' + rng if rng else ''}{none}"
+        raise TypeError(f"{name} must be {what}, got {_show(value)}")
+    f = float(value)
+    if math.isnan(f) or (finite and math.isinf(f)):
+        what = f"finite{' and ' + rng if rng else ''}{none}"
+        raise ValueError(f"{name} must be {what}, got {_show(value)}")
+    if ((gt is not None and not f > gt) or (ge is not None and not f >= ge)
+            or (lt is not None and not f < lt) or (le is not None and not f <= le)):
+        raise ValueError(f"{name} must be {rng}{none}, got {_show(value)}")
+    return f
+
+
+def positive(name: str, value, unit: str = "", *, allow_none: bool = False):
+    """``real(name, value, gt=0)``: finite and > 0."""
+    return real(name, value, gt=0.0, unit=unit, allow_none=allow_none)
+
+
+def nonnegative(name: str, value, unit: str = "", *, allow_none: bool = False):
+    """``real(name, value, ge=0)``: finite and >= 0."""
+    return real(name, value, ge=0.0, unit=unit, allow_none=allow_none)
+
+
+def integer(name: str, value, *, ge=None, le=None, allow_none: bool = False):
+    """Return ``value`` as an int (a Python or numpy integer, not a bool or a float).
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming ``name``, the allowed range and the value.
+    """
+    if value is None and allow_none:
+        return None
+    rng = describe_range(ge=ge, le=le)
+    none = " or None" if allow_none else ""
+    ok = (isinstance(value, (Integral, np.integer)) and not isinstance(value, (bool, np.bool_))) \
+        or (isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iu")
+    if not ok:
+        raise TypeError(f"{name} must be an integer{' ' + rng if rng else ''}{none}, "
+                        f"got {_show(value)}")
+    i = int(value)
+    if (ge is not None and i < ge) or (le is not None and i > le):
+        raise ValueError(f"{name} must be an integer {rng}{none}, got {_show(value)}")
+    return i
+
+
+def seed(name: str, value):
+    """A random seed: an integer >= 0, or None (fresh entropy)."""
+    return integer(name, value, ge=0, allow_none=True)
+
+
+def choice(name: str, value, options):
+    """``value`` if it is one of ``options``; ValueError listing them otherwise."""
+    try:
+        ok = value in options
+    except TypeError:          # unhashable value against a set
+        ok = False
+    if not ok:
+        shown = ", ".join(repr(o) for o in options)
+        raise ValueError(f"{name} must be one of {shown}, got {_show(value)}")
+    return value
+
+
+def vector(name: str, value, *, size=None, min_size: int = 0, unit: str = "",
+           finite: bool = True) -> np.ndarray:
+    """A 1-D float array copy of ``value`` (a scalar becomes one element).
+
+    Parameters
+    ----------
+    size : int, optional
+        Required length.
+    min_size : int, optional
+        Minimum length.
+    finite : bool, optional
+        Refuse NaN and infinities, naming the first bad index.
+    """
+    what = f"{name} must be a sequence of real numbers{' in ' + unit if unit else ''}"
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{what}, got {_show(value)}")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{what}, got {_show(value)}") from None
+    if raw.dtype.kind == "O":
+        bad = [v for v in raw.ravel() if not is_number(v)]
+        if bad:
+            raise TypeError(f"{what}, got an entry {_show(bad[0])}")
+    elif raw.dtype.kind not in "iuf":
+        raise TypeError(f"{what}, got {_show(value)}")
+    arr = np.array(raw, dtype=float, copy=True)
+    arr = np.atleast_1d(arr)
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got an array of shape {arr.shape}")
+    if size is not None and arr.size != size:
+        raise ValueError(f"{name} must have {size} entries, got {arr.size}")
+    if arr.size < min_size:
+        raise ValueError(f"{name} must have at least {min_size} entries, got {arr.size}")
+    if finite:
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            i = int(bad[0])
+            raise ValueError(f"{name} must be finite; {name}[{i}] = {float(arr[i])!r} "
+                             f"({bad.size} non-finite value(s))")
+    return arr
