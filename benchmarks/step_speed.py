@@ -49,10 +49,9 @@ def zero_current(axis, nsteps):
 
 
 def callback_only(axis, nsteps):
-    from testbed.callbacks import step_with
     axis.reset()
     t0 = time.perf_counter()
-    step_with(axis._callback, axis._chain, axis.model, axis.data, nsteps)
+    axis._lane.run(nsteps)
     return (time.perf_counter() - t0) / nsteps * 1e6
 
 

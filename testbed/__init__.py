@@ -17,3 +17,23 @@ from .identification import (constant_speed_test, constant_force_test, calibrate
                              acquire, fit_static, SpeedSweep, StribeckFit, VelocityLoop)
 
 __version__ = "0.1.0"
+
+__all__ = [
+    # reference parameters
+    "LINEAR_STAGE", "ROTARY_AXIS", "LUGRE_CANONICAL",
+    # friction laws
+    "CoulombViscous", "Stribeck", "LuGre", "Ripple", "FrictionLaw", "FrictionSum",
+    # plants
+    "Axis", "LinearStage", "RotaryAxis", "Sample",
+    # references
+    "Reference", "Sine", "Constant", "PointToPoint",
+    # controllers and the closed loop
+    "Controller", "AdaptiveBackstepping", "PID", "simulate", "Run",
+    # data, fuzzy model, observer, identification
+    "FrictionData", "FuzzyFrictionModel", "build_fuzzy_model", "action_curve", "relevance",
+    "piecewise_linear", "LLP", "Relevance", "NotFittedError",
+    "FrictionObserver", "ObserverTuning", "tune_observer",
+    "constant_speed_test", "constant_force_test", "calibrate_force_constant", "acquire",
+    "fit_static", "SpeedSweep", "StribeckFit", "VelocityLoop",
+    "__version__",
+]

@@ -27,25 +27,13 @@ True
 
 from __future__ import annotations
 
-import math
-from numbers import Real
 from typing import Callable, NamedTuple
 
+from . import validation as V
 from .friction import CoulombViscous, FrictionLaw, FrictionSum, LuGre, Ripple, Stribeck
 
 __all__ = ["FrictionDrift", "DriftSnapshot", "LubricantWarming", "lubricant_warming",
            "scale_friction"]
-
-
-def _number(name, value, *, low=None, strict=False, unit=""):
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
-        raise TypeError(f"{name} must be a finite number{' in ' + unit if unit else ''}, "
-                        f"got {value!r}")
-    value = float(value)
-    if low is not None and (value <= low if strict else value < low):
-        raise ValueError(f"{name} must be {'>' if strict else '>='} {low:g}"
-                         f"{' ' + unit if unit else ''}, got {value!r}")
-    return value
 
 
 # ----------------------------------------------------------------------------- scaling
@@ -100,7 +88,7 @@ def scale_friction(law: FrictionLaw, factor: float, static: str = "ratio") -> Fr
     """
     if not isinstance(law, FrictionLaw):
         raise TypeError(f"law must be a testbed.friction law, got {law!r}")
-    factor = _number("factor", factor, low=0.0)
+    factor = V.real("factor", factor, ge=0.0)
     if static not in _STATIC_MODES:
         raise ValueError(f"static must be one of {_STATIC_MODES}, got {static!r}")
     if isinstance(law, FrictionSum):
@@ -190,11 +178,11 @@ def lubricant_warming(law: FrictionLaw, fraction: float = 0.3, duration: float =
     """
     if not isinstance(law, FrictionLaw):
         raise TypeError(f"law must be a testbed.friction law, got {law!r}")
-    fraction = _number("fraction", fraction, low=0.0)
+    fraction = V.real("fraction", fraction, ge=0.0)
     if fraction >= 1.0:
         raise ValueError(f"fraction must be in [0, 1) (relative drop), got {fraction!r}")
-    duration = _number("duration", duration, low=0.0, strict=True, unit="s")
-    start = _number("start", start, low=0.0, unit="s")
+    duration = V.positive("duration", duration, "s")
+    start = V.nonnegative("start", start, "s")
     if static not in _STATIC_MODES:
         raise ValueError(f"static must be one of {_STATIC_MODES}, got {static!r}")
     scale_friction(law, 1.0 - fraction, static)      # refuse unsupported laws now
@@ -265,7 +253,7 @@ class FrictionDrift:
         if not callable(schedule):
             raise TypeError(f"schedule must be a callable t -> FrictionLaw, got {schedule!r}")
         T = float(axis.control_period)
-        every = _number("every", every, low=0.0, strict=True, unit="s")
+        every = V.positive("every", every, "s")
         n = round(every / T)
         if n < 1 or abs(n * T - every) > 1e-9 * every:
             raise ValueError(f"every must be a whole multiple of the control period "

@@ -118,8 +118,10 @@ def real(name: str, value, *, gt=None, ge=None, lt=None, le=None, unit: str = ""
         raise TypeError(f"{name} must be {what}, got {_show(value)}")
     f = float(value)
     if math.isnan(f) or (finite and math.isinf(f)):
-        what = f"finite{' and ' + rng if rng else ''}{none}"
-        raise ValueError(f"{name} must be {what}, got {_show(value)}")
+        bounded = any(b is not None for b in (gt, ge, lt, le))
+        what = (f"finite and {rng}" if bounded
+                else f"a finite number{' in ' + unit if unit else ''}")
+        raise ValueError(f"{name} must be {what}{none}, got {_show(value)}")
     if ((gt is not None and not f > gt) or (ge is not None and not f >= ge)
             or (lt is not None and not f < lt) or (le is not None and not f <= le)):
         raise ValueError(f"{name} must be {rng}{none}, got {_show(value)}")

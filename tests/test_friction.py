@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 
 import numpy as np
@@ -11,12 +10,6 @@ import pytest
 import testbed as tb
 import testbed.friction
 from testbed.parameters import LINEAR_STAGE, LUGRE_CANONICAL as C
-
-
-def test_friction_doctests():
-    # ELLIPSIS: the Ripple example prints 0.13522... on purpose
-    res = doctest.testmod(testbed.friction.laws, optionflags=doctest.ELLIPSIS)
-    assert res.attempted > 0 and res.failed == 0
 
 
 # --------------------------------------------------------------------- curves

@@ -4,7 +4,6 @@ end stops)."""
 
 from __future__ import annotations
 
-import doctest
 import math
 
 import mujoco
@@ -12,13 +11,7 @@ import numpy as np
 import pytest
 
 import testbed as tb
-import testbed.plant
 from testbed.parameters import LINEAR_STAGE, LUGRE_CANONICAL as C, ROTARY_AXIS
-
-
-def test_plant_doctests():
-    res = doctest.testmod(testbed.plant, optionflags=doctest.ELLIPSIS)
-    assert res.attempted > 0 and res.failed == 0
 
 
 def sine_current(k, T=1e-3):
@@ -380,10 +373,11 @@ def test_snapshot_restore_bit_identical_with_z():
     record(axis, 150)
     snap = axis.snapshot()
     assert any(z != 0.0 for z in _flat(snap.friction_state))      # z is in it
-    assert snap.friction_state == axis.friction_state
+    z = axis.friction_state
     first = record(axis, 200)
     axis.restore(snap)
-    assert axis.friction_state == snap.friction_state
+    assert axis.friction_state == z
+    assert axis.snapshot().friction_state == snap.friction_state
     second = record(axis, 200)
     np.testing.assert_array_equal(first, second)
 
@@ -502,19 +496,40 @@ def test_no_stroke_no_end_stops():
     assert axis.x > 2.0 * LINEAR_STAGE["stroke"]
 
 
-def test_inlined_fast_lane_equals_generic_kernel():
-    """The reference stage's callback is LuGre + ripple written out inline
-    (``Kernel.inline``); a zero load forces the generic lane, which calls
-    ``kernel.fn``.  The two must give bit-identical trajectories (same
-    floating-point operations in the same order)."""
-    fast = tb.LinearStage()
-    generic = tb.LinearStage(load=lambda t, x, v: 0.0)
-    assert fast._kernel.inline is not None
-    assert "inline" in fast._callback.__qualname__
-    assert "inline" not in generic._callback.__qualname__
-    for k in range(1500):
-        i = 0.6 * math.sin(2.0 * math.pi * k * 1e-3)
-        a, b = fast.step(i), generic.step(i)
-        assert a == b
-        assert fast.friction_force == generic.friction_force
-    assert fast.friction_state == generic.friction_state
+def test_load_function_and_constant_load_paths_agree():
+    """A load function is evaluated every physics step; a constant load is a
+    number the kernel reads.  A zero load both ways, and no load at all, must
+    give bit-identical trajectories (the same floating-point operations), as
+    must a constant 1.5 N given as a number and as a function."""
+    plain = tb.LinearStage()
+    fn_zero = tb.LinearStage(load=lambda t, x, v: 0.0)
+    const_zero = tb.LinearStage(load=0.0)
+    fn_load = tb.LinearStage(load=lambda t, x, v: 1.5)
+    const_load = tb.LinearStage(load=1.5)
+    for axis in (plain, fn_zero, const_zero, fn_load, const_load):
+        axis.reset()
+    rows = [record(axis, 1500) for axis in (plain, fn_zero, const_zero, fn_load, const_load)]
+    np.testing.assert_array_equal(rows[0], rows[1])
+    np.testing.assert_array_equal(rows[0], rows[2])
+    np.testing.assert_array_equal(rows[3], rows[4])
+    assert not np.array_equal(rows[0][:, 5], rows[3][:, 5])     # the load acts
+    assert fn_load.load_force == const_load.load_force == 1.5
+    assert plain.friction_state == fn_zero.friction_state
+
+
+@pytest.mark.parametrize("delta", [2.0, 1.0, 100.0])
+def test_lugre_without_coulomb_level_slides_at_speed(delta):
+    """fc = 0 is a valid LuGre law: g(v) = fs exp(-(|v|/vs)^delta) underflows to 0
+    at speed, where the kernel keeps g at 1e-12 fs (3e-12 N here).  Sliding at
+    0.5 m/s (50 vs) the friction is then the viscous part alone, which MuJoCo
+    integrates implicitly: v_n = v_0 (m / (m + h B))^n exactly.  The floor's
+    3e-12 N over 0.02 s on 2.5 kg moves v by 2.4e-14 m/s; tolerance 1e-12 m/s.
+    (The run raised ZeroDivisionError before the floor.)"""
+    law = tb.LuGre(2e6, 1000.0, 0.0, 3.0, 0.01, 4.0, delta=delta)
+    axis = tb.LinearStage(friction=law, stroke=None, current_limit=None)
+    axis.reset(v=0.5)
+    for _ in range(20):
+        axis.step(0.0)
+    n = 20 * axis.steps_per_period
+    expected = 0.5 * (2.5 / (2.5 + 1e-4 * 4.0)) ** n
+    assert axis.v == pytest.approx(expected, abs=1e-12)

@@ -4,8 +4,8 @@ The laws know nothing of MuJoCo; :mod:`testbed.plant` decides how they enter
 the simulation.
 """
 
-from .laws import CoulombViscous, FrictionLaw, FrictionSum, Kernel, LuGre, Ripple, Stribeck
+from .laws import CoulombViscous, FrictionLaw, FrictionSum, LuGre, Ripple, Stribeck
 from .stribeck import stribeck_force, stribeck_level
 
 __all__ = ["FrictionLaw", "CoulombViscous", "Stribeck", "LuGre", "Ripple", "FrictionSum",
-           "Kernel", "stribeck_level", "stribeck_force"]
+           "stribeck_level", "stribeck_force"]

@@ -1,4 +1,4 @@
-"""Friction laws: pure force and state-update functions, steady-state curves.
+"""Friction laws: parameters, forces, state updates and steady-state curves.
 
 Every law here is a small immutable object with
 
@@ -10,86 +10,39 @@ Every law here is a small immutable object with
   velocity ``v`` (static laws return ``z`` unchanged);
 * ``steady_state(v, x=None)`` - the static friction curve, vectorised over
   ``v`` (position-dependent parts are included when ``x`` is given), and
-  ``curve(v)``, the same at one float velocity for hot paths;
-* ``kernel(h, mass, include_viscous)`` - the same law compiled for the
-  physics-step hot path of :mod:`testbed.plant` (plain float math).
+  ``curve(v)``, the same at one float velocity for hot paths.
 
 Laws compose with ``+``: ``LuGre(...) + Ripple(...)`` sums the forces.  The
-laws know nothing of MuJoCo; the plant decides how they enter the simulation.
+laws know nothing of MuJoCo; :mod:`testbed.friction.kernel` turns a law into
+the per-physics-step kernel the plant injects, Karnopp stiction of the static
+laws included.
 
-Static laws (:class:`CoulombViscous`, :class:`Stribeck`) cannot hold a load at
-zero velocity as a plain function of ``v``.  Their kernels implement
-Karnopp's stiction in discrete time: when the velocity is zero, or the
-sliding force would reverse it within the step, the friction takes the value
-that brings the velocity to exactly zero at the end of the step, up to the
-break-away level ``fs``.  The mass therefore truly sticks (zero drift).
+Parameter ranges are checked at construction (:mod:`testbed.validation`),
+including the values that would only fail later in the kernel: a Stribeck
+velocity below :data:`VS_MIN` or an exponent above :data:`DELTA_MAX`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
-__all__ = ["FrictionLaw", "CoulombViscous", "Stribeck", "LuGre", "Ripple",
-           "FrictionSum", "Kernel"]
+from .. import validation as V
+from .stribeck import stribeck_level
 
+__all__ = ["FrictionLaw", "CoulombViscous", "Stribeck", "LuGre", "Ripple", "FrictionSum",
+           "VS_MIN", "DELTA_MAX"]
 
-# --------------------------------------------------------------------------
-# parameter validation
+#: Smallest Stribeck velocity accepted, m/s (rad/s): 1/vs^2 must stay finite.
+VS_MIN = 1e-9
+#: Largest Stribeck exponent accepted (the literature uses 0.5-2; 100 is a step).
+DELTA_MAX = 100.0
 
-
-def _check(name: str, value, *, low: float = 0.0, strict: bool = False,
-           what: str | None = None) -> float:
-    """Return ``value`` as a float, or raise naming the parameter and the range."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
-    value = float(value)
-    rng = what or (f"{name} > {low:g}" if strict else f"{name} >= {low:g}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite ({rng}), got {value!r}")
-    if (strict and value <= low) or (not strict and value < low):
-        raise ValueError(f"{name} must satisfy {rng}, got {value!r}")
-    return value
-
-
-@dataclass(frozen=True)
-class Kernel:
-    """A friction law compiled for the physics-step hot path.
-
-    Attributes
-    ----------
-    fn : callable
-        ``fn(x, v, f_applied) -> F``: friction force for this physics step
-        (plain floats).  ``f_applied`` is the sum of the other forces on the
-        axis in the direction of motion (motor minus load), used by the
-        Karnopp stiction of static laws.  Calling ``fn`` advances the
-        internal state by exactly one step.
-    get_state, set_state : callable
-        Read and write the internal state (a tuple of floats; empty for
-        stateless laws), for snapshots.
-    inline : callable or None
-        For the reference configuration only (LuGre + ripple, no viscous
-        part): ``inline(host, chain, xbuf, vbuf, fbuf)`` returns
-        ``(callback, get_last, set_last)``: the same kernel written out as a
-        simulator callback ``callback(m, d)`` that reads ``x = xbuf[0]``,
-        ``v = vbuf[0]`` and subtracts the force from ``fbuf[0]``, acting only
-        when ``m is host`` and handing other calls to ``chain[0]``; and access
-        to the ``(F, v)`` of its last call.  Saving the Python call of ``fn``
-        is worth about 0.1 of the plant's per-step cost ratio
-        (BENCHMARKS.md).  It shares the state of ``fn``.
-    """
-
-    fn: Callable[[float, float, float], float]
-    get_state: Callable[[], tuple]
-    set_state: Callable[[tuple], None]
-    inline: Callable | None = None
-
-
-def _stateless(fn) -> Kernel:
-    return Kernel(fn, lambda: (), lambda s: None)
+_F = "N (N m)"
+_B = "N s/m (N m s/rad)"
+_V = "m/s (rad/s)"
 
 
 class FrictionLaw:
@@ -125,17 +78,19 @@ class FrictionLaw:
         """
         return float(self.steady_state(v))
 
-    def kernel(self, h: float, mass: float, include_viscous: bool = True) -> Kernel:
-        raise NotImplementedError
+    @property
+    def laws(self) -> tuple:
+        """The terms of the law: ``(self,)``, or the summands of a :class:`FrictionSum`."""
+        return (self,)
 
-    # sliding curve without viscous part, for kernels (float -> float)
-    def _slide_fn(self) -> Callable[[float], float]:
-        raise NotImplementedError
+    def structure(self) -> tuple:
+        """The law's shape: its term types in order (``("LuGre", "Ripple")``)."""
+        return tuple(type(law).__name__ for law in self.laws)
 
     def __add__(self, other: "FrictionLaw") -> "FrictionSum":
         if not isinstance(other, FrictionLaw):
             return NotImplemented
-        return FrictionSum(_flatten(self) + _flatten(other))
+        return FrictionSum(self.laws + other.laws)
 
     def __radd__(self, other):
         if other == 0:          # sum([law_a, law_b])
@@ -156,39 +111,21 @@ class FrictionLaw:
         return hash((type(self).__name__, repr(self)))
 
 
-def _flatten(law: FrictionLaw) -> list:
-    return list(law.laws) if isinstance(law, FrictionSum) else [law]
+def _sign(v):
+    return (v > 0) - (v < 0)
+
+
+def _stribeck_params(fc, fs, vs, delta):
+    """Validated (fc, fs, vs, delta) of a Stribeck curve."""
+    fc = V.real("fc", fc, ge=0.0, unit=_F)
+    fs = V.real("fs", fs, ge=fc, unit=f"{_F} (fs >= fc)")
+    vs = V.real("vs", vs, ge=VS_MIN, unit=_V)
+    delta = V.real("delta", delta, gt=0.0, le=DELTA_MAX)
+    return fc, fs, vs, delta
 
 
 # --------------------------------------------------------------------------
 # static laws
-
-
-def _karnopp(slide: Callable[[float], float], fs: float, mass: float, h: float):
-    """Discrete Karnopp stiction around a sliding curve ``slide(v)``.
-
-    Sliding: the force is ``slide(v)``.  When ``v == 0`` or the sliding force
-    would reverse the velocity within this step, the friction is the force
-    that stops the mass exactly at the end of the step (``f_applied + m v/h``),
-    clipped to the break-away level ``fs``.  MuJoCo's implicit joint damping
-    keeps this exact: ``v+ = (m v + h (f - F)) / (m + h B)``.
-    """
-    m_h = mass / h
-    h_m = h / mass
-
-    def fn(x, v, fa):
-        if v != 0.0:
-            f = slide(v)
-            vn = v + h_m * (fa - f)
-            if (vn > 0.0) == (v > 0.0) and vn != 0.0:
-                return f
-        f = fa + m_h * v
-        if f > fs:
-            return fs
-        if f < -fs:
-            return -fs
-        return f
-    return fn
 
 
 class CoulombViscous(FrictionLaw):
@@ -212,8 +149,8 @@ class CoulombViscous(FrictionLaw):
     static = True
 
     def __init__(self, fc: float, B: float = 0.0):
-        self.fc = _check("fc", fc)
-        self.B = _check("B", B)
+        self.fc = V.real("fc", fc, ge=0.0, unit=_F)
+        self.B = V.real("B", B, ge=0.0, unit=_B)
 
     def _fields(self):
         return {"fc": self.fc, "B": self.B}
@@ -227,8 +164,7 @@ class CoulombViscous(FrictionLaw):
         return self.fc
 
     def force(self, x, v, z=0.0):
-        s = (v > 0) - (v < 0)
-        return self.fc * s + self.B * v
+        return self.fc * _sign(v) + self.B * v
 
     def steady_state(self, v, x=None):
         v = np.asarray(v, dtype=float)
@@ -238,18 +174,6 @@ class CoulombViscous(FrictionLaw):
         if v == 0.0:
             return 0.0
         return (self.fc if v > 0.0 else -self.fc) + self.B * v
-
-    def _slide_fn(self):
-        fc = self.fc
-        return lambda v: fc if v > 0.0 else -fc
-
-    def kernel(self, h, mass, include_viscous=True):
-        slide = self._slide_fn()
-        if include_viscous and self.B:
-            B = self.B
-            base = slide
-            slide = lambda v: base(v) + B * v  # noqa: E731
-        return _stateless(_karnopp(slide, self.fc, mass, h))
 
 
 class Stribeck(FrictionLaw):
@@ -264,12 +188,12 @@ class Stribeck(FrictionLaw):
     fs : float
         Static (break-away) level, N, ``fs >= fc``.
     vs : float
-        Stribeck velocity, m/s (rad/s), ``vs > 0``.
+        Stribeck velocity, m/s (rad/s), ``vs >= 1e-9``.
     B : float
         Viscous coefficient, N s/m, ``B >= 0``.
     delta : float, optional
-        Stribeck exponent, ``delta > 0`` (the paper's even constant; 2 is
-        Gaussian).
+        Stribeck exponent, ``0 < delta <= 100`` (the paper's even constant;
+        2 is Gaussian).
 
     Examples
     --------
@@ -281,11 +205,8 @@ class Stribeck(FrictionLaw):
     static = True
 
     def __init__(self, fc: float, fs: float, vs: float, B: float = 0.0, delta: float = 2.0):
-        self.fc = _check("fc", fc)
-        self.fs = _check("fs", fs, low=self.fc, what=f"fs >= fc = {self.fc:g}")
-        self.vs = _check("vs", vs, strict=True)
-        self.B = _check("B", B)
-        self.delta = _check("delta", delta, strict=True)
+        self.fc, self.fs, self.vs, self.delta = _stribeck_params(fc, fs, vs, delta)
+        self.B = V.real("B", B, ge=0.0, unit=_B)
 
     def _fields(self):
         return {"fc": self.fc, "fs": self.fs, "vs": self.vs, "B": self.B, "delta": self.delta}
@@ -298,42 +219,22 @@ class Stribeck(FrictionLaw):
     def breakaway(self):
         return self.fs
 
+    def g(self, v):
+        """Stribeck level ``g(v)``, N: a float for a float ``v``, else an array."""
+        return stribeck_level(v, self.fc, self.fs, self.vs, self.delta)
+
     def force(self, x, v, z=0.0):
         return self.curve(v)
 
     def curve(self, v):
         if v == 0.0:
             return 0.0
-        g = self.fc + (self.fs - self.fc) * math.exp(-(abs(v) / self.vs) ** self.delta)
+        g = self.g(float(v))
         return (g if v > 0.0 else -g) + self.B * v
 
     def steady_state(self, v, x=None):
         v = np.asarray(v, dtype=float)
-        g = self.fc + (self.fs - self.fc) * np.exp(-(np.abs(v) / self.vs) ** self.delta)
-        return g * np.sign(v) + self.B * v
-
-    def _slide_fn(self):
-        fc, dfs, vs, delta = self.fc, self.fs - self.fc, self.vs, self.delta
-        exp = math.exp
-        if delta == 2.0:
-            k = 1.0 / (vs * vs)
-
-            def slide(v):
-                g = fc + dfs * exp(-k * v * v)
-                return g if v > 0.0 else -g
-        else:
-            def slide(v):
-                g = fc + dfs * exp(-(abs(v) / vs) ** delta)
-                return g if v > 0.0 else -g
-        return slide
-
-    def kernel(self, h, mass, include_viscous=True):
-        slide = self._slide_fn()
-        if include_viscous and self.B:
-            B = self.B
-            base = slide
-            slide = lambda v: base(v) + B * v  # noqa: E731
-        return _stateless(_karnopp(slide, self.fs, mass, h))
+        return self.g(v) * np.sign(v) + self.B * v
 
 
 # --------------------------------------------------------------------------
@@ -360,14 +261,16 @@ class LuGre(FrictionLaw):
     sigma1 : float
         Bristle damping, N s/m, ``sigma1 >= 0``.
     fc, fs : float
-        Coulomb and static levels, N, ``0 <= fc <= fs``, ``fs > 0``.
+        Coulomb and static levels, N, ``0 <= fc <= fs``, ``fs > 0``.  With
+        ``fc = 0`` the level ``g(v)`` vanishes at speed; the kernel keeps it
+        at ``1e-12 fs`` at least (:data:`testbed.friction.kernel.G_FLOOR`).
     vs : float
-        Stribeck velocity, m/s, ``vs > 0``.
+        Stribeck velocity, m/s, ``vs >= 1e-9``.
     B : float
         Viscous coefficient (the paper's tau-free ``B``; sigma2 in the
         literature), N s/m, ``B >= 0``.
     delta : float, optional
-        Stribeck exponent, ``delta > 0``.
+        Stribeck exponent, ``0 < delta <= 100``.
     discretization : {"advanced", "dcmotor"}, optional
         Which ``z`` the force of a physics step uses.  ``"advanced"``
         (default): the state after the exact update, with ``dz/dt`` at that
@@ -390,19 +293,13 @@ class LuGre(FrictionLaw):
 
     def __init__(self, sigma0: float, sigma1: float, fc: float, fs: float, vs: float,
                  B: float = 0.0, delta: float = 2.0, discretization: str = "advanced"):
-        self.sigma0 = _check("sigma0", sigma0, strict=True)
-        self.sigma1 = _check("sigma1", sigma1)
-        self.fc = _check("fc", fc)
-        self.fs = _check("fs", fs, low=self.fc, what=f"fs >= fc = {self.fc:g}")
+        self.sigma0 = V.real("sigma0", sigma0, gt=0.0, unit="N/m (N m/rad)")
+        self.sigma1 = V.real("sigma1", sigma1, ge=0.0, unit=_B)
+        self.fc, self.fs, self.vs, self.delta = _stribeck_params(fc, fs, vs, delta)
         if self.fs <= 0.0:
-            raise ValueError(f"fs must be > 0 (g(v) >= fc must stay positive), got {fs!r}")
-        self.vs = _check("vs", vs, strict=True)
-        self.B = _check("B", B)
-        self.delta = _check("delta", delta, strict=True)
-        if discretization not in ("advanced", "dcmotor"):
-            raise ValueError("discretization must be 'advanced' or 'dcmotor', "
-                             f"got {discretization!r}")
-        self.discretization = discretization
+            raise ValueError(f"fs must be > 0 {_F} (g(v) >= fc must stay positive), got {fs!r}")
+        self.B = V.real("B", B, ge=0.0, unit=_B)
+        self.discretization = V.choice("discretization", discretization, ("advanced", "dcmotor"))
 
     def _fields(self):
         return {"sigma0": self.sigma0, "sigma1": self.sigma1, "fc": self.fc, "fs": self.fs,
@@ -426,16 +323,12 @@ class LuGre(FrictionLaw):
         return self.sigma1 < self.B * self.fc / (self.fs - self.fc)
 
     def g(self, v):
-        """Stribeck level ``g(v)`` in newtons, vectorised."""
-        v = np.asarray(v, dtype=float)
-        return self.fc + (self.fs - self.fc) * np.exp(-(np.abs(v) / self.vs) ** self.delta)
-
-    def _g(self, v: float) -> float:
-        return self.fc + (self.fs - self.fc) * math.exp(-(abs(v) / self.vs) ** self.delta)
+        """Stribeck level ``g(v)`` in newtons: a float for a float ``v``, else an array."""
+        return stribeck_level(v, self.fc, self.fs, self.vs, self.delta)
 
     def zdot(self, v: float, z: float) -> float:
         """Right-hand side of eq (4), m/s."""
-        return v - self.sigma0 * abs(v) * z / self._g(v)
+        return v - self.sigma0 * abs(v) * z / self.g(float(v))
 
     def force(self, x, v, z=0.0):
         return self.sigma0 * z + self.sigma1 * self.zdot(v, z) + self.B * v
@@ -443,7 +336,7 @@ class LuGre(FrictionLaw):
     def update(self, x, v, z, h):
         if v == 0.0:
             return z
-        g = self._g(v)
+        g = self.g(float(v))
         zss = (g if v > 0 else -g) / self.sigma0
         return zss + (z - zss) * math.exp(-self.sigma0 * abs(v) * h / g)
 
@@ -454,132 +347,8 @@ class LuGre(FrictionLaw):
     def curve(self, v):
         if v == 0.0:
             return 0.0
-        g = self._g(v)
+        g = self.g(float(v))
         return (g if v > 0.0 else -g) + self.B * v
-
-    def kernel(self, h, mass, include_viscous=True, ripple=()):
-        """Hot-path kernel; ``ripple`` is a list of ``(A, w, phase)`` terms
-        ``A sin(w x + phase)`` fused into the same function (see
-        :meth:`FrictionSum.kernel`), which saves two Python calls per step."""
-        s0, s1 = self.sigma0, self.sigma1
-        fc, dfs = self.fc, self.fs - self.fc
-        B = self.B if include_viscous else 0.0
-        exp, sin = math.exp, math.sin
-        vs, delta = self.vs, self.delta
-        k = 1.0 / (vs * vs)
-        s0h = s0 * h
-        z = 0.0
-        terms = list(ripple)
-        if delta == 2.0 and self.discretization == "advanced" and len(terms) <= 2:
-            # The reference configuration, fully inlined.  The state is the
-            # bristle force u = sigma0 z (N), which saves the multiplications
-            # by sigma0: u+ = u_ss + (u - u_ss) exp(-sigma0 h |v| / g),
-            # F = u + sigma1 (v - |v| u / g) + B v.
-            terms += [(0.0, 0.0, 0.0)] * (2 - len(terms))
-            (a1, w1, p1), (a2, w2, p2) = terms
-            mk, ms0h = -k, -s0h
-            u = 0.0
-
-            def inline(host, chain, xbuf, vbuf, fbuf):
-                # the one copy of the math; fn below runs it through buffers
-                f_last = v_last = 0.0
-
-                def callback(m, d):
-                    nonlocal u, f_last, v_last
-                    if m is not host:
-                        prev = chain[0]
-                        if prev is not None:
-                            prev(m, d)
-                        return
-                    x = xbuf[0]
-                    v_last = v = vbuf[0]
-                    if v == 0.0:
-                        f = u + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2)
-                    else:
-                        g = fc + dfs * exp(v * v * mk)
-                        if v > 0.0:
-                            r = v / g
-                            uss = g
-                        else:
-                            r = -v / g
-                            uss = -g
-                        u = un = uss + (u - uss) * exp(r * ms0h)
-                        f = (un + s1 * (v - r * un)
-                             + a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
-                    f_last = f
-                    fbuf[0] -= f
-
-                def get_last():
-                    return f_last, v_last
-
-                def set_last(f, v):
-                    nonlocal f_last, v_last
-                    f_last, v_last = f, v
-                return callback, get_last, set_last
-
-            # fn(x, v, fa): the same callback on private buffers (F = -(0 - F)
-            # exactly), so the generic lanes and the fast lane share the math
-            own, xb, vb, fb = object(), [0.0], [0.0], [0.0]
-            run, _, _ = inline(own, [None], xb, vb, fb)
-
-            def fn(x, v, fa):
-                xb[0] = x
-                vb[0] = v
-                fb[0] = 0.0
-                run(own, None)
-                return -fb[0]
-
-            if B:
-                core = fn
-                inline = None
-
-                def fn(x, v, fa):
-                    return core(x, v, fa) + B * v
-
-            def get_state():
-                return (u / s0, u)          # (z in m, the exact internal state)
-
-            def set_state(state):
-                # (z,) or (z, u): u is taken verbatim (an exact restore) when it
-                # belongs to this sigma0, else recomputed from z (a law change)
-                nonlocal u
-                if not state:
-                    u = 0.0
-                elif len(state) > 1 and abs(state[1] - state[0] * s0) <= 1e-9 * abs(state[1]):
-                    u = float(state[1])
-                else:
-                    u = float(state[0]) * s0
-            return Kernel(fn, get_state, set_state, inline)
-        if delta == 2.0:
-            def gfun(v):
-                return fc + dfs * exp(-k * v * v)
-        else:
-            def gfun(v):
-                return fc + dfs * exp(-(abs(v) / vs) ** delta)
-
-        def pos(x):
-            return sum(a * sin(w * x + p) for a, w, p in terms)
-        advanced = self.discretization == "advanced"
-
-        def fn(x, v, fa):
-            nonlocal z
-            if v == 0.0:
-                return s0 * z + pos(x)
-            g = gfun(v)
-            av = v if v > 0.0 else -v
-            zo = z
-            zss = g / s0 if v > 0.0 else -g / s0
-            z = zss + (zo - zss) * exp(-s0h * av / g)
-            zf = z if advanced else zo       # dcmotor: the force uses z at the step start
-            return s0 * zf + s1 * (v - s0 * av * zf / g) + B * v + pos(x)
-
-        def get_state():
-            return (z,)
-
-        def set_state(state):
-            nonlocal z
-            z = float(state[0]) if state else 0.0
-        return Kernel(fn, get_state, set_state)
 
 
 # --------------------------------------------------------------------------
@@ -612,40 +381,34 @@ class Ripple(FrictionLaw):
 
     def __init__(self, amplitudes: Sequence[float], pitch: float,
                  phases: Sequence[float] | None = None):
-        amps = np.atleast_1d(np.asarray(amplitudes, dtype=float))
-        if amps.ndim != 1 or amps.size == 0:
-            raise ValueError(f"amplitudes must be a non-empty 1-D sequence, got {amplitudes!r}")
-        if not np.all(np.isfinite(amps)):
-            raise ValueError(f"amplitudes must be finite, got {amplitudes!r}")
+        amps = V.vector("amplitudes", amplitudes, unit=_F)
+        if amps.size == 0:
+            raise ValueError(f"amplitudes must be a non-empty sequence of real numbers in {_F}, "
+                             f"got {amplitudes!r}")
         self.amplitudes = tuple(float(a) for a in amps)
-        self.pitch = _check("pitch", pitch, strict=True)
+        self.pitch = V.real("pitch", pitch, gt=0.0, unit="m (rad)")
         if phases is None:
             phases = (0.0,) * len(self.amplitudes)
-        ph = np.atleast_1d(np.asarray(phases, dtype=float))
+        ph = V.vector("phases", phases, unit="rad")
         if ph.shape != amps.shape:
             raise ValueError(f"phases must have one entry per amplitude ({amps.size}), "
                              f"got {len(ph)}")
-        if not np.all(np.isfinite(ph)):
-            raise ValueError(f"phases must be finite, got {phases!r}")
         self.phases = tuple(float(p) for p in ph)
 
     def _fields(self):
         return {"amplitudes": self.amplitudes, "pitch": self.pitch, "phases": self.phases}
 
     def force(self, x, v=0.0, z=0.0):
-        w = 2.0 * math.pi / self.pitch
-        return sum(a * math.sin(k * w * x + p)
-                   for k, (a, p) in enumerate(zip(self.amplitudes, self.phases), start=1))
+        return sum(a * math.sin(w * x + p) for a, w, p in self.terms())
 
     def steady_state(self, v, x=None):
         v = np.asarray(v, dtype=float)
         if x is None:
             return np.zeros_like(v)
         x = np.asarray(x, dtype=float)
-        w = 2.0 * np.pi / self.pitch
         out = np.zeros(np.broadcast(v, x).shape)
-        for k, (a, p) in enumerate(zip(self.amplitudes, self.phases), start=1):
-            out = out + a * np.sin(k * w * x + p)
+        for a, w, p in self.terms():
+            out = out + a * np.sin(w * x + p)
         return out
 
     def curve(self, v):
@@ -656,19 +419,6 @@ class Ripple(FrictionLaw):
         w = 2.0 * math.pi / self.pitch
         return [(a, k * w, p) for k, (a, p) in
                 enumerate(zip(self.amplitudes, self.phases), start=1) if a != 0.0]
-
-    def kernel(self, h, mass, include_viscous=True):
-        sin = math.sin
-        terms = self.terms()
-        if not terms:
-            return _stateless(lambda x, v, fa: 0.0)
-        if len(terms) == 1:
-            (a1, w1, p1), = terms
-            return _stateless(lambda x, v, fa: a1 * sin(w1 * x + p1))
-        if len(terms) == 2:
-            (a1, w1, p1), (a2, w2, p2) = terms
-            return _stateless(lambda x, v, fa: a1 * sin(w1 * x + p1) + a2 * sin(w2 * x + p2))
-        return _stateless(lambda x, v, fa: sum(a * sin(wk * x + p) for a, wk, p in terms))
 
 
 # --------------------------------------------------------------------------
@@ -691,7 +441,11 @@ class FrictionSum(FrictionLaw):
                 raise TypeError(f"laws must be FrictionLaw objects, got {law!r}")
         if not laws:
             raise ValueError("a FrictionSum needs at least one law")
-        self.laws = laws
+        self._laws = tuple(t for law in laws for t in law.laws)
+
+    @property
+    def laws(self) -> tuple:
+        return self._laws
 
     def __repr__(self):
         return " + ".join(repr(law) for law in self.laws)
@@ -729,46 +483,3 @@ class FrictionSum(FrictionLaw):
         for law in self.laws:
             out = out + law.steady_state(v, x)
         return np.asarray(out, dtype=float)
-
-    def kernel(self, h, mass, include_viscous=True):
-        lugres = [law for law in self.laws if isinstance(law, LuGre)]
-        ripples = [law for law in self.laws if isinstance(law, Ripple)]
-        if len(lugres) == 1 and len(lugres) + len(ripples) == len(self.laws):
-            # LuGre + ripple (the reference plants): one fused function
-            terms = [t for r in ripples for t in r.terms()]
-            return lugres[0].kernel(h, mass, include_viscous, ripple=terms)
-        dynamic = [law.kernel(h, mass, include_viscous) for law in self.laws if not law.static]
-        statics = [law for law in self.laws if law.static]
-        fns = [k.fn for k in dynamic]
-        if statics:
-            slides = [law._slide_fn() for law in statics]
-            B = sum(law.viscous for law in statics) if include_viscous else 0.0
-
-            def slide(v):
-                return sum(s(v) for s in slides) + B * v
-            stick = _karnopp(slide, sum(law.breakaway for law in statics), mass, h)
-        if len(fns) == 2 and not statics:
-            f1, f2 = fns
-
-            def fn(x, v, fa):
-                return f1(x, v, fa) + f2(x, v, fa)
-        elif statics:
-            def fn(x, v, fa):
-                f = 0.0
-                for k in fns:
-                    f += k(x, v, fa)
-                return f + stick(x, v, fa - f)
-        else:
-            def fn(x, v, fa):
-                f = 0.0
-                for k in fns:
-                    f += k(x, v, fa)
-                return f
-
-        def get_state():
-            return tuple(k.get_state() for k in dynamic)
-
-        def set_state(state):
-            for k, s in zip(dynamic, state or ((),) * len(dynamic)):
-                k.set_state(s)
-        return Kernel(fn, get_state, set_state)

@@ -1,14 +1,14 @@
-"""The MuJoCo passive-callback dispatcher.
+"""MuJoCo's passive callback: installing a Python dispatcher around stepping.
 
 ``mujoco.set_mjcb_passive`` is process-global, and while a Python passive
-callback is installed MuJoCo cannot compile models.  An axis therefore
-installs its friction callback only for the duration of one ``mj_step``
-call (setting and clearing costs about 0.3 us, once per control period)
-through :func:`step_with`, which remembers what was installed before and
-puts it back whatever happens in between (an exception from a user's load
-function included).
+callback is installed MuJoCo cannot compile models.  The Python lane
+(:mod:`testbed.plant.lanes`) therefore installs its callback only for the
+duration of one ``mj_step`` call (setting and clearing costs about 0.3 us,
+once per control period) through :func:`step_with`, which remembers what was
+installed before and puts it back whatever happens in between (an exception
+from a user's load function included).
 
-Several axes can live and step in one process: an axis callback first checks
+Several axes can live and step in one process: the callback first checks
 that MuJoCo called it for its own model (``m is model``) and otherwise hands
 the call to ``chain[0]``, the callback that was installed before it.  Nested
 stepping (an axis stepped from inside another axis's load function) and a
@@ -22,20 +22,11 @@ from __future__ import annotations
 
 import mujoco
 
-__all__ = ["step_with", "SUPPORTED_INTEGRATORS"]
+__all__ = ["step_with"]
 
 _get = mujoco.get_mjcb_passive
 _set = mujoco.set_mjcb_passive
 _mj_step = mujoco.mj_step
-
-#: Integrators that call the passive callback exactly once per step.  RK4
-#: evaluates it four times at intermediate states, which would advance the
-#: friction state four times: it is refused.
-SUPPORTED_INTEGRATORS = frozenset({
-    int(mujoco.mjtIntegrator.mjINT_EULER),
-    int(mujoco.mjtIntegrator.mjINT_IMPLICIT),
-    int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST),
-})
 
 
 def step_with(callback, chain, model, data, nstep):
