@@ -16,8 +16,10 @@ ratios are meaningful), microseconds per physics step for
     ``mj_step(m, d, nstep=N)`` call with the axis' passive callback installed
     (no per-period work: encoder, saturation, callback install/restore);
 
-and the ratios (b)/(a) and (c)/(a).  The best of ``--repeats`` is kept for
-each.  Also reported: the rotary axis under (b).
+and the ratios (b)/(a) and (c)/(a), for both friction lanes: ``compiled``
+(the default: the kernel compiled by numba into a C passive callback) and
+``python`` (the reference lane).  The best of ``--repeats`` is kept for each.
+Also reported: the rotary axis under (b).
 """
 
 from __future__ import annotations
@@ -75,32 +77,45 @@ def main(argv=None):
                     help="simulated seconds per measurement (default 2)")
     ap.add_argument("--repeats", type=int, default=5, help="repeats, best kept (default 5)")
     args = ap.parse_args(argv)
-    stage = tb.LinearStage()
-    rotary = tb.RotaryAxis()
+    axes = {lane: (tb.LinearStage(lane=lane), tb.RotaryAxis(lane=lane))
+            for lane in ("compiled", "python")}
+    stage = axes["compiled"][0]
     n = int(round(args.seconds / stage.timestep))
-    best = {"a": math.inf, "b": math.inf, "c": math.inf, "f": math.inf,
-            "a_rot": math.inf, "b_rot": math.inf}
-    for _ in range(args.repeats):
-        best["a"] = min(best["a"], bare(stage.model, n))
-        best["b"] = min(best["b"], zero_current(stage, n))
-        best["c"] = min(best["c"], p_control(stage, n))
-        best["f"] = min(best["f"], callback_only(stage, n))
-        best["a_rot"] = min(best["a_rot"], bare(rotary.model, n))
-        best["b_rot"] = min(best["b_rot"], zero_current(rotary, n))
-    rows = [
-        ("(a) bare mj_step, linear stage MJCF", best["a"], 1.0),
-        ("(b) stage, LuGre + ripple, zero current", best["b"], best["b"] / best["a"]),
-        ("(c) stage, + P controller at 1 kHz", best["c"], best["c"] / best["a"]),
-        ("(f) stage, friction callback alone", best["f"], best["f"] / best["a"]),
-        ("(a) bare mj_step, rotary axis MJCF", best["a_rot"], 1.0),
-        ("(b) rotary, LuGre + cogging, zero current", best["b_rot"], best["b_rot"] / best["a_rot"]),
-    ]
+    cases = {"a": lambda: bare(stage.model, n),
+             "a_rot": lambda: bare(axes["compiled"][1].model, n)}
+    for lane, (lin, rot) in axes.items():
+        cases[f"b_{lane}"] = lambda lin=lin: zero_current(lin, n)
+        cases[f"c_{lane}"] = lambda lin=lin: p_control(lin, n)
+        cases[f"f_{lane}"] = lambda lin=lin: callback_only(lin, n)
+        cases[f"b_rot_{lane}"] = lambda rot=rot: zero_current(rot, n)
+    best = {k: math.inf for k in cases}
+    for _ in range(args.repeats):          # interleaved: drifts of the machine hit all cases
+        for k, fn in cases.items():
+            best[k] = min(best[k], fn())
+    rows = [("(a) bare mj_step, linear stage MJCF", best["a"], 1.0)]
+    for lane in ("compiled", "python"):
+        rows += [
+            (f"(b) stage, LuGre + ripple, zero current [{lane}]", best[f"b_{lane}"],
+             best[f"b_{lane}"] / best["a"]),
+            (f"(c) stage, + P controller at 1 kHz [{lane}]", best[f"c_{lane}"],
+             best[f"c_{lane}"] / best["a"]),
+            (f"(f) stage, friction callback alone [{lane}]", best[f"f_{lane}"],
+             best[f"f_{lane}"] / best["a"]),
+        ]
+    rows.append(("(a) bare mj_step, rotary axis MJCF", best["a_rot"], 1.0))
+    for lane in ("compiled", "python"):
+        rows.append((f"(b) rotary, LuGre + cogging, zero current [{lane}]",
+                     best[f"b_rot_{lane}"], best[f"b_rot_{lane}"] / best["a_rot"]))
     print(f"mujoco {mujoco.__version__}, {n} physics steps per measurement, best of {args.repeats}")
-    print(f"{'case':44s} {'us/step':>8s} {'ratio':>6s}")
+    print(f"{'case':52s} {'us/step':>8s} {'ratio':>6s}")
     for name, us, ratio in rows:
-        print(f"{name:44s} {us:8.3f} {ratio:6.2f}")
-    print(f"targets: (b)/(a) <= 2.5, (c)/(a) <= 3.0 -> "
-          f"{'met' if best['b'] / best['a'] <= 2.5 and best['c'] / best['a'] <= 3.0 else 'MISSED'}")
+        print(f"{name:52s} {us:8.3f} {ratio:6.2f}")
+    rb = best["b_compiled"] / best["a"]
+    rc = best["c_compiled"] / best["a"]
+    rr = best["b_rot_compiled"] / best["a_rot"]
+    ok = rb <= 1.4 and rc <= 1.7 and rr <= 1.4
+    print(f"targets (compiled lane): (b) <= 1.4, (c) <= 1.7, rotary (b) <= 1.4 -> "
+          f"{'met' if ok else 'MISSED'}")
     return best
 
 

@@ -14,6 +14,8 @@ def _canonical_lugre(**kw):
 
 
 def _unit_axis(friction, timestep=1e-4, control_period=None, mass=None, **kw):
+    if kw.get("lane") == "compiled" and callable(kw.get("load")):
+        pytest.skip("a load function written in Python runs on the Python lane only")
     return tb.LinearStage(mass=LUGRE_CANONICAL["mass"] if mass is None else mass,
                           force_constant=1.0, current_limit=None, friction=friction,
                           encoder_resolution=None, stroke=None, timestep=timestep,
@@ -28,10 +30,33 @@ def canonical_lugre():
     return _canonical_lugre
 
 
+#: The friction lanes every physics test runs on: the compiled kernel (the
+#: default) and the Python reference lane (same source, interpreted).
+LANES = ("compiled", "python")
+
+
+@pytest.fixture(params=LANES)
+def lane(request):
+    """The friction lane of the axis under test (each test runs once per lane)."""
+    return request.param
+
+
 @pytest.fixture
-def unit_axis():
+def unit_axis(lane):
     """Factory ``unit_axis(friction, timestep=1e-4, control_period=timestep, mass=1, **kw)``:
     a bare linear axis with force constant 1 N/A (current = force, N), no current
-    limit, exact encoder and no end stops."""
-    return _unit_axis
+    limit, exact encoder and no end stops, on the test's ``lane``."""
+    def make(*args, **kw):
+        kw.setdefault("lane", lane)
+        return _unit_axis(*args, **kw)
+    return make
+
+
+def no_python_callback_left():
+    """Whether MuJoCo's passive callback is empty or the compiled one (which may
+    stay installed: it blocks nothing and acts only inside an axis' step)."""
+    import mujoco
+    from testbed.plant import compiled
+    cb = mujoco.get_mjcb_passive()
+    return cb is None or cb is compiled.callback_pointer()
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import testbed as tb
+from conftest import no_python_callback_left
 from testbed.parameters import LINEAR_STAGE, LUGRE_CANONICAL as C, ROTARY_AXIS
 
 
@@ -38,13 +39,13 @@ def reference_lugre():
 
 
 @pytest.mark.parametrize("start", ["sliding", "rest"])
-def test_reference_lugre_at_1m_per_s_with_1ms_step(start):
+def test_reference_lugre_at_1m_per_s_with_1ms_step(start, lane):
     """Reference stage LuGre (sigma0 = 2e6 N/m: bristle rate sigma0 |v|/g = 1e6 1/s
     at 1 m/s) with a 1e-3 s physics step, held at ~1 m/s by the current that
     balances the 1 m/s steady friction (6 N = 0.5 A at 12 N/A)."""
     law = reference_lugre()
     axis = tb.LinearStage(friction=law, timestep=1e-3, control_period=1e-3, stroke=None,
-                          current_limit=None)
+                          current_limit=None, lane=lane)
     i = float(law.steady_state(1.0)) / axis.force_constant
     if start == "sliding":
         axis.reset(v=1.0)
@@ -165,22 +166,24 @@ def _zero_load(t, x, v):
     return 0.0
 
 
-def _pair():
+def _pair(lane):
     a = tb.LinearStage(load=_zero_load)
-    b = tb.RotaryAxis()
+    b = tb.RotaryAxis(lane=lane)
     a.reset()
     b.reset(x=0.3)
     return a, b
 
 
-def test_two_axes_alone_interleaved_and_nested():
+def test_two_axes_alone_interleaved_and_nested(lane):
+    """a runs on the Python lane (its load is a Python function), b on ``lane``;
+    alone, interleaved, and b stepped from inside a's load function."""
     n = 300
-    a, b = _pair()
+    a, b = _pair(lane)
     alone_a = record(a, n)
     alone_b = record(b, n)
 
     # interleaved, in one process
-    a, b = _pair()
+    a, b = _pair(lane)
     rows_a, rows_b = [], []
     for k in range(n):
         rows_a.append(record_one(a, k))
@@ -189,7 +192,7 @@ def test_two_axes_alone_interleaved_and_nested():
     np.testing.assert_array_equal(np.array(rows_b), alone_b)
 
     # b stepped from inside a's load function (once per physics step of a)
-    b = tb.RotaryAxis()
+    b = tb.RotaryAxis(lane=lane)
     b.reset(x=0.3)
     nested_b = []
 
@@ -204,13 +207,13 @@ def test_two_axes_alone_interleaved_and_nested():
     nested_a = record(a, n // a.steps_per_period + 1)
     np.testing.assert_array_equal(nested_a, alone_a[:nested_a.shape[0]])
     np.testing.assert_array_equal(np.array(nested_b), alone_b)
-    assert mujoco.get_mjcb_passive() is None
+    assert no_python_callback_left()
 
 
-def test_two_axes_of_one_class_interleaved():
+def test_two_axes_of_one_class_interleaved(lane):
     # same MJCF file, different overrides: the dispatcher must key on the model
     def make():
-        a, b = tb.LinearStage(), tb.LinearStage(mass=1.0, force_constant=6.0)
+        a, b = tb.LinearStage(lane=lane), tb.LinearStage(mass=1.0, force_constant=6.0, lane=lane)
         a.reset()
         b.reset(x=-0.1)
         return a, b
@@ -231,10 +234,10 @@ def record_one(axis, k):
     return (s.t, s.x, s.v, s.current, float(s.saturated), axis.x, axis.v, axis.friction_force)
 
 
-def test_same_seed_bit_identical_noise():
+def test_same_seed_bit_identical_noise(lane):
     runs = []
     for seed in (7, 7, 8):
-        axis = tb.LinearStage(noise=2e-6, seed=seed)
+        axis = tb.LinearStage(noise=2e-6, seed=seed, lane=lane)
         axis.reset()
         runs.append(record(axis, 200))
     np.testing.assert_array_equal(runs[0], runs[1])
@@ -244,11 +247,11 @@ def test_same_seed_bit_identical_noise():
     np.testing.assert_array_equal(runs[0][:, 5:], runs[2][:, 5:])
 
 
-def test_mj_forward_between_steps_changes_nothing():
-    a = tb.LinearStage()
+def test_mj_forward_between_steps_changes_nothing(lane):
+    a = tb.LinearStage(lane=lane)
     a.reset()
     plain = record(a, 300)
-    b = tb.LinearStage()
+    b = tb.LinearStage(lane=lane)
     b.reset()
     rows = []
     for k in range(300):
@@ -259,20 +262,20 @@ def test_mj_forward_between_steps_changes_nothing():
     np.testing.assert_array_equal(np.array(rows), plain)
 
 
-def test_rk4_refused():
+def test_rk4_refused(lane):
     with pytest.raises(ValueError, match="RK4"):
         tb.LinearStage(integrator="RK4")
-    axis = tb.LinearStage()
+    axis = tb.LinearStage(lane=lane)
     axis.reset()
     axis.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     with pytest.raises(ValueError, match="RK4"):
         axis.step(0.1)
-    assert mujoco.get_mjcb_passive() is None
+    assert no_python_callback_left()
 
 
 @pytest.mark.parametrize("integrator", ["implicit", "implicitfast"])
-def test_other_integrators_accepted(integrator):
-    axis = tb.LinearStage(integrator=integrator)
+def test_other_integrators_accepted(integrator, lane):
+    axis = tb.LinearStage(integrator=integrator, lane=lane)
     axis.reset()
     rows = record(axis, 50)
     assert np.all(np.isfinite(rows))
@@ -308,18 +311,33 @@ def test_user_passive_callback_restored_and_served():
     assert len(calls) == 2 * axis.steps_per_period and all(calls)
 
 
-def test_user_passive_callback_restored_plain():
-    def user_cb(m, d):
-        pass
+def test_user_passive_callback_restored_plain(lane):
+    """A user's own passive callback stays installed and keeps serving the user's
+    model, while the axis' friction is injected as usual (same trajectory as
+    without the user's callback)."""
+    user_model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>'
+        '<joint type="slide" axis="1 0 0"/></body></worldbody></mujoco>')
+    user_data = mujoco.MjData(user_model)
+    calls = []
 
-    axis = tb.LinearStage()
+    def user_cb(m, d):
+        calls.append(m is user_model)
+
+    plain = tb.LinearStage(lane=lane)
+    plain.reset()
+    expected = record(plain, 50)
+    axis = tb.LinearStage(lane=lane)
     axis.reset()
     mujoco.set_mjcb_passive(user_cb)
     try:
-        axis.step(0.3)
+        rows = record(axis, 50)
         assert mujoco.get_mjcb_passive() is user_cb
+        mujoco.mj_step(user_model, user_data)
     finally:
         mujoco.set_mjcb_passive(None)
+    np.testing.assert_array_equal(rows, expected)
+    assert calls == [True]        # the user's model only, and it was served
 
 
 # -------------------------------------------------- exceptions and snapshots
@@ -349,7 +367,7 @@ def test_load_exception_propagates_and_restore_continues():
             rows.append(record_one(axis, k))
             snap = axis.snapshot()
     assert len(rows) == k_fail
-    assert mujoco.get_mjcb_passive() is None       # dispatcher uninstalled
+    assert no_python_callback_left()               # dispatcher uninstalled
     with pytest.raises(RuntimeError, match="restore"):
         axis.step(0.0)
     state["armed"] = False
@@ -367,8 +385,8 @@ def _flat(state):
             yield item
 
 
-def test_snapshot_restore_bit_identical_with_z():
-    axis = tb.LinearStage(noise=1e-6, seed=3)
+def test_snapshot_restore_bit_identical_with_z(lane):
+    axis = tb.LinearStage(noise=1e-6, seed=3, lane=lane)
     axis.reset()
     record(axis, 150)
     snap = axis.snapshot()
@@ -382,10 +400,10 @@ def test_snapshot_restore_bit_identical_with_z():
     np.testing.assert_array_equal(first, second)
 
 
-def test_restore_without_z_would_differ():
+def test_restore_without_z_would_differ(lane):
     # guards the test above: zeroing z after restore changes the trajectory,
     # so bit-identity really depends on z being in the snapshot
-    axis = tb.LinearStage()
+    axis = tb.LinearStage(lane=lane)
     axis.reset()
     record(axis, 150)
     snap = axis.snapshot()
@@ -472,9 +490,9 @@ def test_velocity_low_pass_option():
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
-def test_end_stops_hold_the_stroke(sign):
+def test_end_stops_hold_the_stroke(sign, lane):
     stroke = LINEAR_STAGE["stroke"]
-    axis = tb.LinearStage()
+    axis = tb.LinearStage(lane=lane)
     axis.reset()
     xs = np.empty(2000)
     for k in range(2000):         # full current for 2 s: hits the stop at ~2 m/s
@@ -518,7 +536,7 @@ def test_load_function_and_constant_load_paths_agree():
 
 
 @pytest.mark.parametrize("delta", [2.0, 1.0, 100.0])
-def test_lugre_without_coulomb_level_slides_at_speed(delta):
+def test_lugre_without_coulomb_level_slides_at_speed(delta, lane):
     """fc = 0 is a valid LuGre law: g(v) = fs exp(-(|v|/vs)^delta) underflows to 0
     at speed, where the kernel keeps g at 1e-12 fs (3e-12 N here).  Sliding at
     0.5 m/s (50 vs) the friction is then the viscous part alone, which MuJoCo
@@ -526,7 +544,7 @@ def test_lugre_without_coulomb_level_slides_at_speed(delta):
     3e-12 N over 0.02 s on 2.5 kg moves v by 2.4e-14 m/s; tolerance 1e-12 m/s.
     (The run raised ZeroDivisionError before the floor.)"""
     law = tb.LuGre(2e6, 1000.0, 0.0, 3.0, 0.01, 4.0, delta=delta)
-    axis = tb.LinearStage(friction=law, stroke=None, current_limit=None)
+    axis = tb.LinearStage(friction=law, stroke=None, current_limit=None, lane=lane)
     axis.reset(v=0.5)
     for _ in range(20):
         axis.step(0.0)

@@ -43,7 +43,7 @@ from ..friction import FrictionLaw, LuGre, Ripple
 from ..friction.kernel import bristle_deflections, pack
 from .config import AxisConfig, resolve
 from .drive import Encoder, Sample, lowpass_gain
-from .lanes import FRICTION, LOAD, VELOCITY, PythonLane
+from .lanes import FRICTION, LOAD, VELOCITY, make_lane
 from .model import SUPPORTED_INTEGRATORS, build_model, check_integrator, mjcf_path
 
 _new_sample = tuple.__new__     # builds a Sample without NamedTuple.__new__'s overhead
@@ -115,6 +115,13 @@ class Axis:
     integrator : {"Euler", "implicit", "implicitfast"}, optional
         MuJoCo integrator (default: the MJCF's, Euler).  RK4 is refused: it
         calls the passive callback four times per step.
+    lane : {"auto", "compiled", "python"}, optional
+        How friction enters MuJoCo's stepping.  ``"compiled"``: the kernel
+        compiled by numba into a C passive callback (about the cost of bare
+        ``mj_step``); ``"python"``: the same kernel in a Python callback, the
+        reference lane, and the only one that can call a ``load`` function
+        written in Python; ``"auto"`` (default): compiled unless ``load`` is
+        a function.  Both lanes give bit-identical trajectories.
     """
 
     #: How the user may spell the parameters (rotary aliases), for messages.
@@ -135,7 +142,7 @@ class Axis:
         self._closed = False
         self._blocked = None      # why step() refuses: None, or a message
         self._program = pack(cfg.friction, cfg.timestep, cfg.mass)
-        self._lane = PythonLane(self.model, self.data, self._program, cfg.load)
+        self._lane = make_lane(cfg.lane, self.model, self.data, self._program, cfg.load)
         self._hot = _hot_path(self, self._lane)
         self._step = self._hot.step
         self._qpos = memoryview(self.data.qpos)
@@ -155,6 +162,11 @@ class Axis:
             raise AttributeError(f"{name} is fixed when the axis is built (the hot path is "
                                  f"compiled from it); use {hint} instead")
         object.__setattr__(self, name, value)
+
+    @property
+    def lane(self) -> str:
+        """The friction lane in use: ``"compiled"`` or ``"python"``."""
+        return self._lane.name
 
     @property
     def configuration(self) -> AxisConfig:
@@ -328,10 +340,12 @@ class Axis:
     # ---------------------------------------------------------------- lifetime
 
     def close(self) -> None:
-        """Release the axis: it steps no more.  (No callback stays installed
-        between steps, so nothing else needs undoing.)"""
+        """Release the axis: it steps no more, and its compiled lane's registry
+        slot is freed (the compiled callback itself may stay installed: it acts
+        only inside an axis' step)."""
         self._closed = True
         self._blocked = "the axis is closed"
+        self._lane.close()
 
     def __enter__(self):
         return self

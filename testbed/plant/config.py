@@ -21,7 +21,7 @@ from .. import validation as V
 from ..friction import FrictionLaw
 
 __all__ = ["AxisConfig", "resolve", "DEFAULT", "MASS_RANGE", "TIMESTEP_RANGE",
-           "MAX_STEPS_PER_PERIOD", "INTEGRATORS", "UNITS"]
+           "MAX_STEPS_PER_PERIOD", "INTEGRATORS", "LANES", "UNITS"]
 
 
 class _Default:
@@ -40,6 +40,11 @@ TIMESTEP_RANGE = (1e-7, 0.1)
 MAX_STEPS_PER_PERIOD = 10_000
 #: Integrator names accepted (RK4 is refused: it calls the passive callback four times).
 INTEGRATORS = ("Euler", "implicit", "implicitfast")
+
+#: Friction lanes: "compiled" (numba C callback, the default), "python" (the
+#: reference lane; the only one that calls a load function written in Python),
+#: "auto" (compiled unless the load is a Python function).
+LANES = ("auto", "compiled", "python")
 
 #: Units of the axis quantities by kind.
 UNITS = {
@@ -79,6 +84,8 @@ class AxisConfig:
         m (rad); None: no end stops.
     integrator : str or None
         None: the MJCF's (Euler).
+    lane : {"auto", "compiled", "python"}
+        How the friction enters MuJoCo's stepping (see :mod:`testbed.plant.lanes`).
     """
 
     kind: str
@@ -97,6 +104,7 @@ class AxisConfig:
     seed: int | None
     stroke: float | None
     integrator: str | None
+    lane: str = "auto"
 
     @property
     def steps_per_period(self) -> int:
@@ -206,11 +214,15 @@ def resolve(defaults, kind: str, reference_friction: Callable[[], FrictionLaw],
                 {i.lower() for i in INTEGRATORS}:
             raise ValueError(f"integrator must be one of 'Euler', 'implicit', 'implicitfast', "
                              f"got {integrator!r}")
+    lane = V.choice("lane", overrides.get("lane", "auto"), LANES)
+    if lane == "compiled" and callable(load):
+        raise ValueError("lane 'compiled' cannot call a load function written in Python; give "
+                         "lane='python' (or 'auto', which chooses it), or a constant load")
     return AxisConfig(kind=kind, mass=mass, force_constant=phi, force_constant_nominal=phi_n,
                       mass_nominal=mass_nominal, current_limit=limit, friction=friction,
                       load=load, timestep=h, control_period=T, encoder_resolution=res,
                       velocity_filter=vf, noise=noise, seed=seed, stroke=stroke,
-                      integrator=integrator)
+                      integrator=integrator, lane=lane)
 
 
 def is_constant_load(load) -> bool:

@@ -11,6 +11,9 @@ the friction force (B excluded) and velocity of the last physics step,
 :class:`PythonLane` calls :func:`testbed.friction.kernel.law_force` from a
 Python passive callback installed around each ``mj_step``; it is the
 reference lane and the one that serves load functions written in Python.
+:class:`testbed.plant.compiled.CompiledLane` runs the same function compiled
+into a C passive callback (the default).  Both give bit-identical
+trajectories.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from __future__ import annotations
 from ..friction.kernel import Program, carry_state, law_force
 from .callbacks import step_with
 
-__all__ = ["PythonLane", "MOTOR", "FRICTION", "VELOCITY", "LOAD"]
+__all__ = ["PythonLane", "make_lane", "MOTOR", "FRICTION", "VELOCITY", "LOAD"]
 
 MOTOR, FRICTION, VELOCITY, LOAD = 0, 1, 2, 3
 
@@ -74,6 +77,9 @@ class PythonLane:
             qfrc[0] -= f + fe
         return callback
 
+    def close(self) -> None:
+        """Nothing to release: the callback is installed only while stepping."""
+
     def set_program(self, program: Program) -> None:
         """Switch to another law between steps; the state carries over when it can."""
         self.state[:] = carry_state(self.program, self.state, program)
@@ -88,3 +94,11 @@ class PythonLane:
         friction, io = state
         self.state[:] = friction
         self.io[:] = io
+
+
+def make_lane(name: str, model, data, program: Program, load):
+    """The lane ``name`` ("auto", "compiled", "python") for one axis."""
+    if name == "python" or (name == "auto" and callable(load)):
+        return PythonLane(model, data, program, load)
+    from .compiled import CompiledLane
+    return CompiledLane(model, data, [program], [0.0 if load is None else float(load)])
