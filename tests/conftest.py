@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 import testbed as tb
@@ -60,3 +63,18 @@ def no_python_callback_left():
     cb = mujoco.get_mjcb_passive()
     return cb is None or cb is compiled.callback_pointer()
 
+
+
+def sine_current(k, T=1e-3):
+    """A test current (A): 0.6 A sin(2 pi 1.5 t) + 0.1 A, through stick and slip."""
+    return 0.1 + 0.6 * math.sin(2.0 * math.pi * 1.5 * k * T)
+
+
+def record(axis, n, current=sine_current):
+    """Samples and true states of ``n`` control periods, as one float array."""
+    rows = []
+    for k in range(n):
+        s = axis.step(current(k))
+        rows.append((s.t, s.x, s.v, s.current, float(s.saturated),
+                     axis.x, axis.v, axis.friction_force))
+    return np.array(rows)

@@ -19,20 +19,7 @@ import testbed as tb
 from testbed.parameters import LUGRE_CANONICAL as C
 from testbed.plant import compiled
 
-from conftest import no_python_callback_left
-
-
-def sine_current(k, T=1e-3):
-    return 0.1 + 0.6 * math.sin(2.0 * math.pi * 1.5 * k * T)
-
-
-def record(axis, n, current=sine_current):
-    rows = []
-    for k in range(n):
-        s = axis.step(current(k))
-        rows.append((s.t, s.x, s.v, s.current, float(s.saturated),
-                     axis.x, axis.v, axis.friction_force, axis.data.time))
-    return np.array(rows)
+from conftest import no_python_callback_left, record
 
 
 def _laws():

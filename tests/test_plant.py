@@ -11,23 +11,8 @@ import numpy as np
 import pytest
 
 import testbed as tb
-from conftest import no_python_callback_left
+from conftest import no_python_callback_left, record, sine_current
 from testbed.parameters import LINEAR_STAGE, LUGRE_CANONICAL as C, ROTARY_AXIS
-
-
-def sine_current(k, T=1e-3):
-    """A test current (A): 0.6 A sin(2 pi 1.5 t) + 0.1 A, through stick and slip."""
-    return 0.1 + 0.6 * math.sin(2.0 * math.pi * 1.5 * k * T)
-
-
-def record(axis, n, current=sine_current):
-    """Samples and true states of ``n`` control periods, as one float array."""
-    rows = []
-    for k in range(n):
-        s = axis.step(current(k))
-        rows.append((s.t, s.x, s.v, s.current, float(s.saturated),
-                     axis.x, axis.v, axis.friction_force))
-    return np.array(rows)
 
 
 # ------------------------------------------------- stiff LuGre at a large step
