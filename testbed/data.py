@@ -9,27 +9,20 @@ consumes.
 from __future__ import annotations
 
 import os
-import tempfile
 
 import numpy as np
+
+from .output import atomic_path
+from .validation import choice, real, vector
 
 __all__ = ["FrictionData"]
 
 _UNITS = ("true", "nominal")
 
 
-def _as_vector(name, value):
-    try:
-        arr = np.array(value, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a 1-D array of real numbers, got {type(value).__name__}") from exc
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D, got an array of shape {arr.shape}")
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        i = int(bad[0])
-        raise ValueError(f"{name} must be finite; {name}[{i}] = {arr[i]!r} "
-                         f"({bad.size} non-finite value(s))")
+def _read_only(name, value, unit):
+    """A read-only 1-D float copy of ``value``: finite, the first bad index named."""
+    arr = vector(name, value, unit=unit)
     arr.setflags(write=False)
     return arr
 
@@ -55,6 +48,9 @@ class FrictionData:
 
     Raises
     ------
+    TypeError
+        If an array holds something other than real numbers (strings, bools),
+        or ``source`` is not a str.
     ValueError
         If an array is not 1-D, holds a non-finite value (the message names the
         array and the index of the first bad value), the lengths differ, there
@@ -71,11 +67,12 @@ class FrictionData:
     __slots__ = ("_x", "_v", "_f", "_units", "_source")
 
     def __init__(self, x, v, f, *, units="nominal", source=""):
-        if units not in _UNITS:
-            raise ValueError(f"units must be one of {_UNITS}, got {units!r}")
+        choice("units", units, _UNITS)
         if not isinstance(source, str):
-            raise TypeError(f"source must be a str, got {type(source).__name__}")
-        xs, vs, fs = _as_vector("x", x), _as_vector("v", v), _as_vector("f", f)
+            raise TypeError(f"source must be a str, got {source!r} ({type(source).__name__})")
+        xs = _read_only("x", x, "m (rad)")
+        vs = _read_only("v", v, "m/s (rad/s)")
+        fs = _read_only("f", f, "N (N m)")
         if not (len(xs) == len(vs) == len(fs)):
             raise ValueError(f"x, v and f must have the same length, got len(x)={len(xs)}, "
                              f"len(v)={len(vs)}, len(f)={len(fs)}")
@@ -188,8 +185,7 @@ class FrictionData:
         train, validation : FrictionData
             Each holds at least 2 samples.
         """
-        if not (isinstance(fraction, (int, float)) and 0.0 < fraction < 1.0):
-            raise ValueError(f"fraction must be in (0, 1), got {fraction!r}")
+        real("fraction", fraction, gt=0.0, lt=1.0)
         n = len(self)
         n_val = int(round(fraction * n))
         if n_val < 2 or n - n_val < 2:
@@ -208,20 +204,11 @@ class FrictionData:
         Parameters
         ----------
         path : str or os.PathLike
-            Destination file.
+            Destination file (its folder is created if missing).
         """
-        path = os.fspath(path)
-        folder = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=folder)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, x=self._x, v=self._v, f=self._f, units=np.array(self._units),
-                         source=np.array(self._source))
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.remove(tmp)
-            raise
+        with atomic_path(path, ".npz") as tmp:
+            np.savez(tmp, x=self._x, v=self._v, f=self._f, units=np.array(self._units),
+                     source=np.array(self._source))
 
     @classmethod
     def from_npz(cls, path):

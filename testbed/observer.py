@@ -79,17 +79,9 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from .validation import integer, positive, real, vector
+
 __all__ = ["FrictionObserver", "ObserverTuning", "tune_observer"]
-
-
-def _real(name, value, *, positive=False):
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or (positive and value <= 0.0):
-        rng = "finite and > 0" if positive else "finite"
-        raise ValueError(f"{name} must be {rng}, got {value!r}")
-    return value
 
 
 def _poles(poles):
@@ -154,10 +146,10 @@ class FrictionObserver:
     """
 
     def __init__(self, m0: float, *, poles, period: float, F0: float | None = None):
-        self.m0 = _real("m0", m0, positive=True)
-        self.period = _real("period", period, positive=True)
+        self.m0 = positive("m0", m0, "kg")
+        self.period = positive("period", period, "s")
         self._poles = _poles(poles)
-        self.offset = 0.0 if F0 is None else _real("F0", F0)
+        self.offset = 0.0 if F0 is None else real("F0", F0, unit="N")
         s1, s2 = self._poles
         self.K = float((-(s1 + s2)).real) * self.m0
         self.Gamma = float((s1 * s2).real) * self.m0
@@ -244,7 +236,7 @@ class FrictionObserver:
         float
             The bound, N.
         """
-        q = _real("resolution", resolution, positive=True)
+        q = positive("resolution", resolution, "m")
         T = self.period
         b2 = self._Bd[:, 1]
         # response of the state to eps_k = delta_k: input v = +1/T at k, -1/T at k+1
@@ -260,8 +252,8 @@ class FrictionObserver:
     # --------------------------------------------------------------- running
     def reset(self, v0: float = 0.0, f0: float = 0.0) -> None:
         """Set the states: ``v_est = v0`` (m/s), ``f_est = f0`` (N)."""
-        self.v_est = _real("v0", v0)
-        self.f_est = _real("f0", f0)
+        self.v_est = real("v0", v0, unit="m/s")
+        self.f_est = real("f0", f0, unit="N")
         self.e_v = 0.0
 
     def update(self, v_meas: float, thrust: float) -> float:
@@ -428,23 +420,20 @@ def tune_observer(v_meas, thrust, *, poles, period, m0, F0: float = 0.0,
     >>> round(res.m0, 2)
     2.0
     """
-    vm = np.asarray(v_meas, dtype=float)
-    th = np.asarray(thrust, dtype=float)
-    if vm.ndim != 1 or th.shape != vm.shape:
+    vm = vector("v_meas", v_meas, unit="m/s")
+    th = vector("thrust", thrust, unit="N")
+    if th.shape != vm.shape:
         raise ValueError(f"v_meas and thrust must be 1-D arrays of the same length, got shapes "
                          f"{vm.shape} and {th.shape}")
     if vm.size < 10:
         raise ValueError(f"v_meas must hold at least 10 samples, got {vm.size}")
-    if not (np.all(np.isfinite(vm)) and np.all(np.isfinite(th))):
-        raise ValueError("v_meas and thrust must be finite")
-    if isinstance(skip, bool) or not isinstance(skip, int) or not 0 <= skip < vm.size - 2:
-        raise ValueError(f"skip must be an integer in [0, {vm.size - 3}], got {skip!r}")
-    m0 = _real("m0", m0, positive=True)
-    F0 = _real("F0", F0)
+    skip = integer("skip", skip, ge=0, le=vm.size - 3)
+    m0 = positive("m0", m0, "kg")
+    F0 = real("F0", F0, unit="N")
     poles = _poles(poles)
-    period = _real("period", period, positive=True)
-    v_init = float(vm[0]) if v0 is None else _real("v0", v0)
-    f0 = _real("f0", f0)
+    period = positive("period", period, "s")
+    v_init = float(vm[0]) if v0 is None else real("v0", v0, unit="m/s")
+    f0 = real("f0", f0, unit="N")
 
     def residual(p):
         mass = p[0]

@@ -1,5 +1,7 @@
 """Tests of testbed.data.FrictionData (the triples of eq 10)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -60,7 +62,7 @@ def test_needs_two_samples_and_1d():
 def test_bad_units_and_types():
     with pytest.raises(ValueError, match="units must be one of"):
         FrictionData([0, 1], [1, 2], [1, 2], units="newton")
-    with pytest.raises(TypeError, match="x must be a 1-D array of real numbers"):
+    with pytest.raises(TypeError, match=r"x must be a sequence of real numbers in m \(rad\)"):
         FrictionData(["a", "b"], [1, 2], [1, 2])
     with pytest.raises(TypeError, match="source must be a str"):
         FrictionData([0, 1], [1, 2], [1, 2], source=3)
@@ -103,3 +105,26 @@ def test_npz_round_trip(tmp_path):
     e = FrictionData.from_npz(p)
     assert e == d
     assert list(tmp_path.iterdir()) == [p]        # no temporary file left behind
+
+
+def test_npz_write_is_atomic(tmp_path, monkeypatch):
+    d = _data(12)
+    p = tmp_path / "sub" / "d.npz"
+    d.to_npz(p)                                   # the folder is created
+    assert FrictionData.from_npz(p) == d
+
+    def full_disk(*args, **kwargs):
+        raise OSError("disk full")
+    monkeypatch.setattr(np, "savez", full_disk)
+    with pytest.raises(OSError, match="disk full"):
+        _data(5).to_npz(p)
+    monkeypatch.undo()
+    assert FrictionData.from_npz(p) == d          # the old file is intact
+    assert list(p.parent.iterdir()) == [p]        # and no temporary file is left
+
+
+def test_bool_arrays_and_a_nan_fraction_are_refused():
+    with pytest.raises(TypeError, match=r"v must be a sequence of real numbers in m/s \(rad/s\)"):
+        FrictionData([0, 1], [True, False], [1, 2])
+    with pytest.raises(ValueError, match=r"fraction must be finite and in \(0, 1\), got nan"):
+        _data(10).train_validation_split(math.nan)

@@ -164,3 +164,17 @@ def test_bad_inputs():
         tune_observer([0.0] * 5, [0.0] * 5, poles=(-1.0, -2.0), period=T, m0=1.0)
     with pytest.raises(ValueError, match="same length"):
         tune_observer([0.0] * 20, [0.0] * 21, poles=(-1.0, -2.0), period=T, m0=1.0)
+    with pytest.raises(ValueError, match=r"m0 must be > 0 kg, got 0.0"):
+        FrictionObserver(0.0, poles=(-1.0, -2.0), period=T)
+    with pytest.raises(TypeError, match=r"F0 must be a real number in N, got '1' \(str\)"):
+        FrictionObserver(1.0, poles=(-1.0, -2.0), period=T, F0="1")
+    with pytest.raises(ValueError, match=r"resolution must be > 0 m"):
+        FrictionObserver(1.0, poles=(-1.0, -2.0), period=T).quantisation_bound(0.0)
+    bad = [0.0] * 20
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match=r"v_meas must be finite; v_meas\[3\] = nan"):
+        tune_observer(bad, [0.0] * 20, poles=(-1.0, -2.0), period=T, m0=1.0)
+    with pytest.raises(TypeError, match="skip must be an integer"):
+        tune_observer([0.0] * 20, [0.0] * 20, poles=(-1.0, -2.0), period=T, m0=1.0, skip=True)
+    with pytest.raises(ValueError, match=r"skip must be an integer in \[0, 17\], got 18"):
+        tune_observer([0.0] * 20, [0.0] * 20, poles=(-1.0, -2.0), period=T, m0=1.0, skip=18)
