@@ -1,9 +1,13 @@
-"""Reference trajectories with their first three derivatives.
+"""Reference trajectories with their first three derivatives, and the speed sweep.
 
 Every reference is a callable ``ref(t) -> Reference(x, v, a, j)``: position
 and its first three time derivatives at time ``t`` (scalar fast path, plain
 float math, as a controller calls it once per control period), and
 ``ref.evaluate(t_array)`` returns the same named tuple of numpy arrays.
+
+:class:`SpeedSweep` is a velocity reference only (``velocity(t)``): the
+multi-level excitation that :func:`testbed.identification.acquire` makes a
+velocity loop follow.
 
 Units follow the axis: metres (linear) or radians (rotary), seconds.
 """
@@ -11,13 +15,18 @@ Units follow the axis: metres (linear) or radians (rotary), seconds.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from ._validation import check_finite as _finite
+from .validation import positive, real, vector
 
-__all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint"]
+__all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint", "SpeedSweep",
+           "STROKE_USE"]
+
+#: Fraction of the stroke, each side of the centre, that a sweep or an identification
+#: experiment may travel to.
+STROKE_USE = 0.9
 
 
 class Reference(NamedTuple):
@@ -74,10 +83,10 @@ class Sine(Trajectory):
     """
 
     def __init__(self, amplitude, omega, phase=0.0, offset=0.0):
-        self.amplitude = _finite("amplitude", amplitude)
-        self.omega = _finite("omega", omega)
-        self.phase = _finite("phase", phase)
-        self.offset = _finite("offset", offset)
+        self.amplitude = real("amplitude", amplitude)
+        self.omega = real("omega", omega)
+        self.phase = real("phase", phase)
+        self.offset = real("offset", offset)
 
     def __call__(self, t):
         A, w = self.amplitude, self.omega
@@ -109,7 +118,7 @@ class Constant(Trajectory):
     """
 
     def __init__(self, value):
-        self.value = _finite("value", value)
+        self.value = real("value", value)
 
     def __call__(self, t):
         return Reference(self.value, 0.0, 0.0, 0.0)
@@ -149,12 +158,10 @@ class PointToPoint(Trajectory):
     """
 
     def __init__(self, start, end, duration, t0=0.0):
-        self.start = _finite("start", start)
-        self.end = _finite("end", end)
-        self.duration = _finite("duration", duration)
-        if self.duration <= 0.0:
-            raise ValueError(f"duration must be > 0 s, got {duration!r}")
-        self.t0 = _finite("t0", t0)
+        self.start = real("start", start)
+        self.end = real("end", end)
+        self.duration = positive("duration", duration, "s")
+        self.t0 = real("t0", t0)
 
     def __call__(self, t):
         T = self.duration
@@ -193,3 +200,107 @@ class PointToPoint(Trajectory):
     def __repr__(self):
         return (f"PointToPoint(start={self.start!r}, end={self.end!r}, "
                 f"duration={self.duration!r}, t0={self.t0!r})")
+
+
+class SpeedSweep:
+    """A multi-level velocity reference for :func:`testbed.identification.acquire`.
+
+    The reference dwells ``dwell`` seconds at each level and moves between
+    levels at constant acceleration ``accel``; it starts and ends at rest.
+
+    Parameters
+    ----------
+    levels : sequence of float
+        Speed levels in order, m/s (rad/s), finite.
+    dwell : float, optional
+        Time at each level, s, > 0.
+    accel : float, optional
+        Acceleration of the transitions, m/s^2 (rad/s^2), > 0.
+
+    Examples
+    --------
+    >>> sw = SpeedSweep([0.1, -0.1], dwell=1.0, accel=1.0)
+    >>> round(sw.duration, 3)
+    2.4
+    >>> float(sw.velocity(0.6))
+    0.1
+    """
+
+    def __init__(self, levels: Sequence[float], dwell: float = 1.0, accel: float = 1.0):
+        lv = vector("levels", levels, min_size=1, unit="m/s")
+        self.levels = tuple(float(v) for v in lv)
+        self.dwell = positive("dwell", dwell, "s")
+        self.accel = positive("accel", accel, "m/s^2")
+        t, v = [0.0], [0.0]
+        for lvl in self.levels + (0.0,):
+            t.append(t[-1] + abs(lvl - v[-1]) / self.accel)
+            v.append(lvl)
+            if len(t) < 2 * (len(self.levels) + 1):
+                t.append(t[-1] + self.dwell)
+                v.append(lvl)
+        self._t = np.array(t)
+        self._v = np.array(v)
+
+    @classmethod
+    def default(cls, axis) -> "SpeedSweep":
+        """The default sweep for an axis kind.
+
+        Linear: 10 levels geometric from 0.002 to 0.3 m/s, ascending, first
+        positive then negative (back and forth over the stroke), dwell 1 s
+        (shortened if the excursion would not fit :data:`STROKE_USE` of the
+        stroke), 1 m/s^2 transitions.  Rotary: the same shape over
+        0.05 .. 3 rad/s, 20 rad/s^2.  (The 65536-count encoder read at 1 kHz
+        quantises the velocity in steps of 0.096 rad/s; below ~0.05 rad/s -
+        the rotary Stribeck velocity - the loop cannot hold a speed and the
+        data turn into stick-slip noise, so the rotary sweep starts there.)
+
+        Parameters
+        ----------
+        axis : Axis
+            Its ``kind`` ("linear" or "rotary") and ``stroke`` (m or None) are read.
+
+        Returns
+        -------
+        SpeedSweep
+        """
+        missing = [a for a in ("kind", "stroke") if not hasattr(axis, a)]
+        if missing:
+            raise TypeError(f"axis must be a testbed Axis (LinearStage, RotaryAxis) or have "
+                            f"kind and stroke (missing: {', '.join(missing)}), got {axis!r}")
+        if axis.kind == "rotary":
+            lv, accel = np.geomspace(0.05, 3.0, 10), 20.0
+        else:
+            lv, accel = np.geomspace(0.002, 0.3, 10), 1.0
+        levels = np.concatenate([lv, -lv])
+        dwell = 1.0
+        if axis.stroke is not None:
+            ramp_travel = float(np.sum(np.diff(np.r_[0.0, lv]) * (np.r_[0.0, lv[:-1]] + lv) / 2
+                                       / accel)) + lv[-1] ** 2 / (2 * accel)
+            room = 2.0 * STROKE_USE * axis.stroke * 0.95 - ramp_travel
+            dwell = min(dwell, room / float(np.sum(lv)))
+        return cls(levels, dwell=dwell, accel=accel)
+
+    @property
+    def duration(self) -> float:
+        """Total length, s."""
+        return float(self._t[-1])
+
+    def velocity(self, t):
+        """Reference velocity at times ``t`` (s), m/s; vectorised."""
+        return np.interp(t, self._t, self._v)
+
+    def excursion(self, period: float) -> tuple:
+        """``(min, max)`` of the reference position relative to the start, m.
+
+        Parameters
+        ----------
+        period : float
+            Sampling period of the position sum, s (the control period).
+        """
+        tt = np.arange(0.0, self.duration + period, period)
+        x = np.concatenate([[0.0], np.cumsum(self.velocity(tt[1:])) * period])
+        return float(x.min()), float(x.max())
+
+    def __repr__(self):
+        return (f"SpeedSweep({len(self.levels)} levels {min(self.levels):g}..{max(self.levels):g},"
+                f" dwell={self.dwell:g}, accel={self.accel:g})")

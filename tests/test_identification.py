@@ -5,8 +5,8 @@ import pytest
 
 import testbed as tb
 from testbed.identification import (SpeedSweep, VelocityLoop, acquire, calibrate_force_constant,
-                                    constant_force_test, constant_speed_test, fit_static,
-                                    with_load)
+                                    constant_force_test, constant_speed_test, fit_constant_force,
+                                    fit_static, with_load)
 
 P = tb.LINEAR_STAGE
 STRIBECK = dict(fc=2.0, fs=3.0, vs=0.01, B=4.0)
@@ -110,12 +110,71 @@ def test_calibration_recovers_force_constant():
 
 def test_calibration_bad_input():
     axis = tb.LinearStage()
-    with pytest.raises(ValueError, match="known_force"):
+    with pytest.raises(ValueError, match="known_force must be non-zero N, got 0.0"):
         calibrate_force_constant(axis, 0.0)
-    class CustomStage(tb.LinearStage):        # unknown constructor: cannot be copied
+
+    class NoReplace:                          # the Axis interface but no way to copy it
+        def __init__(self, axis):
+            self._axis = axis
+
+        def __getattr__(self, name):
+            if name == "replace":
+                raise AttributeError(name)
+            return getattr(self._axis, name)
+    with pytest.raises(TypeError, match=r"axis must offer load and replace.*missing: replace"):
+        with_load(NoReplace(axis), 1.0)
+    with pytest.raises(TypeError, match="force must be a real number in N, got 'a'"):
+        with_load(axis, "a")
+
+
+def test_with_load_copies_the_public_configuration():
+    """The copy is axis.replace(load=...): same configuration, loads added, fresh at x = 0."""
+    base = tb.LinearStage(friction=tb.Stribeck(**STRIBECK), noise=1e-6, seed=3,
+                          integrator="implicitfast", load=lambda t, x, v: 0.5)
+    base.step(0.3)
+    loaded = with_load(base, 1.5)
+    assert type(loaded) is tb.LinearStage and loaded is not base
+    cfg, new = base.config(), loaded.config()
+    assert {k: new[k] for k in cfg if k != "load"} == {k: cfg[k] for k in cfg if k != "load"}
+    assert loaded.load(0.0, 0.0, 0.0) == 2.0 and base.load(0.0, 0.0, 0.0) == 0.5
+    assert loaded.t == 0.0 and loaded.x == 0.0 and loaded.v == 0.0      # fresh, at rest at 0
+    assert with_load(base, lambda t, x, v: 2.0 * v).load(0.0, 0.0, 1.0) == 2.5
+
+    class CustomStage(tb.LinearStage):        # a subclass copies through replace too
         pass
-    with pytest.raises(TypeError, match="LinearStage or RotaryAxis"):
-        with_load(CustomStage(), 1.0)
+    assert type(with_load(CustomStage(), 1.0)) is CustomStage
+
+
+def test_with_load_on_a_drifting_axis():
+    """A FrictionDrift forwards replace: the copy drifts on the same schedule, under the load."""
+    from testbed.drift import FrictionDrift, lubricant_warming
+
+    stage = tb.LinearStage(stroke=None)
+    drifting = FrictionDrift(stage, lubricant_warming(stage.friction, 0.3, 1.0), every=0.01)
+    loaded = with_load(drifting, 5.0)              # N: above the 3 N break-away
+    assert isinstance(loaded, FrictionDrift) and loaded.wrapped is not stage
+    assert loaded.schedule is drifting.schedule and loaded.every == drifting.every
+    assert loaded.load(0.0, 0.0, 0.0) == 5.0 and stage.load is None
+    s = loaded.reset(0.0)
+    for _ in range(500):
+        s = loaded.step(0.0)
+    assert loaded.updates > 0 and s.x < 0.0          # slid towards -x, the law updated
+
+
+def test_velocity_loop_and_sweep_live_in_their_rooms():
+    """VelocityLoop is a controller, SpeedSweep a trajectory; the old names still work."""
+    import testbed.identification as ident
+    from testbed.controllers import VelocityLoop as ControllersLoop
+    from testbed.controllers.velocity import VelocityLoop as VelocityModuleLoop
+    from testbed.trajectories import SpeedSweep as TrajectorySweep
+
+    assert ControllersLoop is VelocityModuleLoop is VelocityLoop is ident.VelocityLoop
+    assert tb.VelocityLoop is VelocityLoop
+    assert TrajectorySweep is SpeedSweep is ident.SpeedSweep is tb.SpeedSweep
+    loop = ControllersLoop(_stribeck_stage(), bandwidth=10.0)
+    assert loop(0.1, 0.0) == pytest.approx(loop.kp * 0.1)
+    with pytest.raises(TypeError, match=r"missing: mass_nominal"):
+        ControllersLoop(object())
 
 
 # ------------------------------------------------------------------ constant force
@@ -131,8 +190,15 @@ def test_constant_force_test_fits_coulomb_and_viscous():
     assert fit.B == pytest.approx(P["B"], rel=0.03)
     assert fit.rms < 1e-4          # the fitted history matches to ~0.1 mm
     assert isinstance(fit.law(), tb.Stribeck)
-    with pytest.raises(ValueError, match="load"):
+    # the fit alone, on the recorded histories, is the experiment's fit bit for bit
+    again = fit_constant_force(fit.loads, fit.t, fit.x, P["mass_nominal"])
+    assert again.params() == fit.params() and again.rms == fit.rms and again.nfev == fit.nfev
+    with pytest.raises(ValueError, match="load must be non-zero"):
         constant_force_test(tb.LinearStage(), [0.0])
+    with pytest.raises(ValueError, match="one history per load"):
+        fit_constant_force([5.0, 6.0], fit.t, fit.x, P["mass_nominal"])
+    with pytest.raises(ValueError, match="mass must be > 0 kg"):
+        fit_constant_force(fit.loads, fit.t, fit.x, 0.0)
 
 
 # ------------------------------------------------------------------ acquisition
@@ -163,7 +229,7 @@ def test_acquire_count_determinism_outliers():
 def test_acquire_bad_input():
     axis = _stribeck_stage()
     sw = _short_sweep()
-    with pytest.raises(ValueError, match="n must be >= 10"):
+    with pytest.raises(ValueError, match="n must be an integer >= 10, got 5"):
         acquire(axis, excitation=sw, n=5)
     with pytest.raises(ValueError, match=r"outlier_fraction must be in \[0, 0.5\)"):
         acquire(axis, excitation=sw, outlier_fraction=0.5)

@@ -72,3 +72,36 @@ def test_constant():
 def test_bad_arguments(make, match):
     with pytest.raises((ValueError, TypeError), match=match):
         make()
+
+
+def test_speed_sweep_levels_dwell_and_ramps():
+    from testbed.trajectories import STROKE_USE, SpeedSweep
+
+    sw = SpeedSweep([0.1, -0.1], dwell=1.0, accel=2.0)
+    assert sw.levels == (0.1, -0.1)
+    # 0 -> 0.1 in 0.05 s, dwell 1 s, 0.1 -> -0.1 in 0.1 s, dwell 1 s, back to rest in 0.05 s
+    assert sw.duration == pytest.approx(2.2)
+    assert sw.velocity(np.array([0.0, 0.025, 0.5, 1.1, 2.2])) == pytest.approx(
+        [0.0, 0.05, 0.1, 0.0, 0.0])
+    lo, hi = sw.excursion(1e-3)
+    assert hi == pytest.approx(0.1 * 0.05 / 2 + 0.1 + 0.1 * 0.05 / 2, rel=1e-2) and lo < hi
+    stage = tb.LinearStage()
+    d_lo, d_hi = SpeedSweep.default(stage).excursion(stage.control_period)
+    assert d_hi - d_lo <= 2 * STROKE_USE * stage.stroke
+
+
+def test_speed_sweep_bad_arguments():
+    from testbed.trajectories import SpeedSweep
+
+    with pytest.raises(ValueError, match="levels must have at least 1 entries, got 0"):
+        SpeedSweep([])
+    with pytest.raises(ValueError, match=r"levels must be finite; levels\[1\] = nan"):
+        SpeedSweep([0.1, math.nan])
+    with pytest.raises(TypeError, match="levels must be a sequence of real numbers"):
+        SpeedSweep("fast")
+    with pytest.raises(ValueError, match=r"dwell must be > 0 s, got 0.0"):
+        SpeedSweep([0.1], dwell=0.0)
+    with pytest.raises(ValueError, match=r"accel must be > 0 m/s\^2, got -1"):
+        SpeedSweep([0.1], accel=-1)
+    with pytest.raises(TypeError, match=r"axis must be a testbed Axis .*missing: kind, stroke"):
+        SpeedSweep.default(object())
