@@ -61,13 +61,13 @@ def test_constant():
 
 
 @pytest.mark.parametrize("make, match", [
-    (lambda: tb.Sine(math.nan, 1.0), "amplitude must be finite"),
-    (lambda: tb.Sine(1.0, math.inf), "omega must be finite"),
+    (lambda: tb.Sine(math.nan, 1.0), "amplitude must be a finite number, got nan"),
+    (lambda: tb.Sine(1.0, math.inf), "omega must be a finite number, got inf"),
     (lambda: tb.Sine("a", 1.0), "amplitude must be a real number"),
     (lambda: tb.Constant(None), "value must be a real number"),
     (lambda: tb.PointToPoint(0.0, 1.0, 0.0), r"duration must be > 0 s, got 0.0"),
     (lambda: tb.PointToPoint(0.0, 1.0, -1.0), r"duration must be > 0 s"),
-    (lambda: tb.PointToPoint(0.0, math.nan, 1.0), "end must be finite"),
+    (lambda: tb.PointToPoint(0.0, math.nan, 1.0), "end must be a finite number, got nan"),
 ])
 def test_bad_arguments(make, match):
     with pytest.raises((ValueError, TypeError), match=match):

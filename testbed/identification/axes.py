@@ -11,8 +11,8 @@ Examples
 --------
 >>> import testbed as tb
 >>> loaded = with_load(tb.LinearStage(), 4.0)
->>> loaded.load(0.0, 0.0, 0.0)          # N, opposing positive motion
-4.0
+>>> loaded.load, loaded.lane           # a constant load, N: the compiled lane reads it
+(4.0, 'compiled')
 """
 
 from __future__ import annotations
@@ -95,8 +95,15 @@ def with_load(axis, force: float | Callable):
         fk = real("force", force, unit="N")
         extra = None
     base = axis.load
-    if extra is None:
-        load = (lambda t, x, v: fk) if base is None else (lambda t, x, v: base(t, x, v) + fk)
+    if extra is None and (base is None or not callable(base)):
+        # a constant: the compiled lane reads it as a number (no Python per physics step)
+        load = fk if base is None else float(base) + fk
+    elif extra is None:
+        load = lambda t, x, v: base(t, x, v) + fk  # noqa: E731
+    elif base is None:
+        load = extra
+    elif callable(base):
+        load = lambda t, x, v: base(t, x, v) + extra(t, x, v)  # noqa: E731
     else:
-        load = extra if base is None else (lambda t, x, v: base(t, x, v) + extra(t, x, v))
+        load = lambda t, x, v: base + extra(t, x, v)  # noqa: E731
     return axis.replace(load=load)
