@@ -16,6 +16,7 @@ import pytest
 
 from testbed import (FrictionData, FuzzyFrictionModel, NotFittedError, action_curve,
                      build_fuzzy_model, piecewise_linear, relevance)
+from testbed.fuzzy.membership import bell
 
 FC, FS, VS, B = 1.0, 1.5, 0.1, 0.5
 
@@ -50,6 +51,23 @@ def clean_model():
     return build_fuzzy_model(make_data(0), delta=0.05)
 
 
+# ----------------------------------------------------------------------------- membership
+def test_bell_scalar_and_array_paths_agree():
+    # one implementation for the SIFM, the rule sets and the per-period scalar paths
+    u = np.linspace(-5.0, 5.0, 101)
+    for b in (2.0, 1.75, 1.5):
+        arr = bell(u, b)
+        sc = np.array([bell(float(t), b) for t in u])
+        assert np.all((arr > 0.0) & (arr <= 1.0)) and bell(0.0, b) == 1.0
+        if b == 2.0:                                     # u^4 as (u*u)*(u*u) on both paths
+            assert np.array_equal(sc, arr)
+        else:                                            # libm pow vs numpy power
+            assert np.allclose(sc, arr, rtol=1e-15, atol=0.0)
+    assert bell(1.0, 1.75) == 0.5
+    assert bell(1e60, 1.75) == 0.0                      # no OverflowError on the scalar path
+    assert np.array_equal(bell(u[:, None], np.array([2.0, 1.5]))[:, 1], bell(u, 1.5))
+
+
 # ----------------------------------------------------------------------------- SIFM
 def test_action_curve_reproduces_a_line_through_the_origin():
     # f = 2 x: every consequent p_k x = (f_k / x_k) x equals 2 x, so the curve is exact
@@ -66,10 +84,16 @@ def test_action_curve_zero_input_rule_is_a_constant():
 
 
 def test_action_curve_validates():
-    with pytest.raises(ValueError, match="a must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"a must be > 0, got -1.0"):
         action_curve([0.1, 0.2], [1.0, 2.0], a=-1.0)
-    with pytest.raises(ValueError, match="equal non-zero length"):
+    with pytest.raises(ValueError, match="f must have 2 entries, got 1"):
         action_curve([0.1, 0.2], [1.0])
+    with pytest.raises(ValueError, match="must be 1-D"):
+        action_curve(0.1, 1.0)
+    with pytest.raises(ValueError, match=r"x_in must have at least 1 entries, got 0"):
+        action_curve([], [])
+    with pytest.raises(ValueError, match=r"f must be finite; f\[1\] = nan"):
+        action_curve([0.1, 0.2], [1.0, np.nan])
 
 
 # ----------------------------------------------------------------------------- relevance
@@ -310,23 +334,30 @@ def test_explicit_delta_is_used_as_given():
 def test_unfitted_model_refuses():
     m = FuzzyFrictionModel(delta=0.05)
     for call in (lambda: m.predict(0.1), lambda: m(np.array([0.1])), lambda: m.zeta(0.1),
-                 lambda: m.theta, lambda: m.rules, lambda: m.inputs, lambda: m.to_json()):
+                 lambda: m.predict(1), lambda: m.zeta([0.1]),
+                 lambda: m.theta, lambda: m.rules, lambda: m.inputs,
+                 lambda: m.rules_per_direction, lambda: m.to_json()):
         with pytest.raises(NotFittedError, match="not fitted"):
             call()
 
 
 @pytest.mark.parametrize("kw, match", [
-    (dict(delta=0.0), r"delta must be a finite number > 0, got 0.0"),
-    (dict(delta=-1.0), r"delta must be a finite number > 0, got -1.0"),
-    (dict(delta=float("nan")), r"delta must be a finite number > 0, got nan"),
-    (dict(delta=float("inf")), r"delta must be a finite number > 0, got inf"),
-    (dict(approximation="cubic"), r"approximation must be one of"),
-    (dict(training="sgd"), r"training must be one of"),
+    (dict(delta=0.0), r"delta must be > 0 or None, got 0.0"),
+    (dict(delta=-1.0), r"delta must be > 0 or None, got -1.0"),
+    (dict(delta=float("nan")), r"delta must be finite and > 0 or None, got nan"),
+    (dict(delta=float("inf")), r"delta must be finite and > 0 or None, got inf"),
+    (dict(approximation="cubic"), r"approximation must be one of 'mean-square', 'uniform', got 'cubic'"),
+    (dict(training="sgd"), r"training must be one of 'hybrid', 'robust', None, got 'sgd'"),
     (dict(epochs=-1), r"epochs must be an integer >= 0, got -1"),
+    (dict(patience=0), r"patience must be an integer >= 1, got 0"),
+    (dict(max_rules=0), r"max_rules must be an integer >= 1, got 0"),
+    (dict(min_samples=0), r"min_samples must be an integer >= 1, got 0"),
+    (dict(seed=-1), r"seed must be an integer >= 0, got -1"),
     (dict(validation_fraction=0.8), r"validation_fraction must be in \[0, 0.5\], got 0.8"),
     (dict(tsk_b=3.0), r"tsk_b must be in \[1.5, 2\], got 3.0"),
-    (dict(a=0.0), r"a must be a finite number > 0"),
-    (dict(prune_tolerance=-0.1), r"prune_tolerance must be"),
+    (dict(a=0.0), r"a must be > 0 or None, got 0.0"),
+    (dict(b=-2.0), r"b must be > 0 or None, got -2.0"),
+    (dict(prune_tolerance=-0.1), r"prune_tolerance must be >= 0 or None, got -0.1"),
 ])
 def test_bad_hyperparameters(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -335,9 +366,16 @@ def test_bad_hyperparameters(kw, match):
         build_fuzzy_model(make_data(0, n=20), **kw)
 
 
-def test_delta_type_error():
-    with pytest.raises(TypeError, match="delta must be a real number"):
-        FuzzyFrictionModel(delta="small")
+@pytest.mark.parametrize("kw, match", [
+    (dict(delta="small"), r"delta must be a real number > 0 or None, got 'small' \(str\)"),
+    (dict(epochs=2.0), r"epochs must be an integer >= 0, got 2.0"),
+    (dict(seed=None), r"seed must be an integer >= 0, got None"),
+    (dict(seed=True), r"seed must be an integer >= 0, got True \(bool\)"),
+    (dict(tsk_b="2"), r"tsk_b must be a real number in \[1.5, 2\], got '2' \(str\)"),
+])
+def test_hyperparameter_type_errors(kw, match):
+    with pytest.raises(TypeError, match=match):
+        FuzzyFrictionModel(**kw)
 
 
 def test_bad_data():
@@ -360,6 +398,7 @@ def test_from_json_rejects_other_documents():
         FuzzyFrictionModel.from_json("{")
     with pytest.raises(ValueError, match="not a FuzzyFrictionModel"):
         FuzzyFrictionModel.from_json('{"format": "other"}')
+
 
 
 def test_one_direction_only():
