@@ -273,6 +273,9 @@ def test_two_input_model_with_ripple():
         m.zeta(np.array([0.3]))
     m2 = FuzzyFrictionModel.from_json(m.to_json())
     assert np.array_equal(m2.predict(V_EVAL, x), m.predict(V_EVAL, x))
+    clone = type(m)(**m.get_params()).fit(d)             # the clone refits to the same model
+    assert clone.to_json() == m.to_json()
+    assert np.array_equal(clone.zeta(V_EVAL, x), Z)
 
 
 # ----------------------------------------------------------------------------- default delta
@@ -334,7 +337,7 @@ def test_explicit_delta_is_used_as_given():
 def test_unfitted_model_refuses():
     m = FuzzyFrictionModel(delta=0.05)
     for call in (lambda: m.predict(0.1), lambda: m(np.array([0.1])), lambda: m.zeta(0.1),
-                 lambda: m.predict(1), lambda: m.zeta([0.1]),
+                 lambda: m.zeta_scalar(0.1), lambda: m.predict(1), lambda: m.zeta([0.1]),
                  lambda: m.theta, lambda: m.rules, lambda: m.inputs,
                  lambda: m.rules_per_direction, lambda: m.to_json()):
         with pytest.raises(NotFittedError, match="not fitted"):
@@ -360,10 +363,14 @@ def test_unfitted_model_refuses():
     (dict(prune_tolerance=-0.1), r"prune_tolerance must be >= 0 or None, got -0.1"),
 ])
 def test_bad_hyperparameters(kw, match):
+    m = FuzzyFrictionModel(**kw)                 # __init__ only stores (scikit-learn)
+    assert m.get_params()[next(iter(kw))] is next(iter(kw.values()))
     with pytest.raises(ValueError, match=match):
-        FuzzyFrictionModel(**kw)
+        m.fit(make_data(0, n=20))
     with pytest.raises(ValueError, match=match):
         build_fuzzy_model(make_data(0, n=20), **kw)
+    with pytest.raises(ValueError, match=match):
+        FuzzyFrictionModel().set_params(**kw).fit(make_data(0, n=20))
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -375,7 +382,44 @@ def test_bad_hyperparameters(kw, match):
 ])
 def test_hyperparameter_type_errors(kw, match):
     with pytest.raises(TypeError, match=match):
-        FuzzyFrictionModel(**kw)
+        FuzzyFrictionModel(**kw).fit(make_data(0, n=20))
+
+
+def test_get_params_clone_refits_to_the_same_model(clean_model):
+    m = clean_model
+    params = m.get_params()
+    assert list(params) == ["delta", "approximation", "training", "epochs",
+                            "validation_fraction", "seed", "a", "b", "tsk_b", "patience",
+                            "prune_tolerance", "max_rules", "min_samples"]
+    clone = type(m)(**params)
+    assert clone.get_params() == params
+    with pytest.raises(NotFittedError):
+        clone.predict(0.3)
+    assert clone.fit(make_data(0)) is clone
+    assert clone.to_json() == m.to_json()
+    v = np.linspace(-1.1, 1.1, 333)
+    assert np.array_equal(clone.predict(v), m.predict(v))
+    assert all(clone(float(vk)) == m(float(vk)) for vk in v)
+    assert np.array_equal(clone.zeta(v), m.zeta(v))
+    assert repr(clone) == repr(m) and repr(m).startswith("FuzzyFrictionModel(delta=0.05, ")
+
+
+def test_set_params():
+    m = FuzzyFrictionModel()
+    assert m.set_params(delta=0.1, max_rules=4) is m
+    assert m.get_params()["delta"] == 0.1 and m.max_rules == 4
+    with pytest.raises(TypeError, match=r"unknown parameter\(s\) 'dleta', 'rules'"):
+        m.set_params(dleta=0.2, rules=3, epochs=5)
+    assert m.epochs == 40                        # nothing set on refusal
+    with pytest.raises(TypeError):
+        FuzzyFrictionModel(dleta=0.2)
+
+
+def test_learned_attributes_end_in_underscore(clean_model):
+    params = set(clean_model.get_params())
+    learned = {k for k in vars(clean_model) if k not in params}
+    assert learned and all(k.endswith("_") for k in learned)
+    assert not any(k.endswith("_") for k in vars(FuzzyFrictionModel()))
 
 
 def test_bad_data():
@@ -399,6 +443,12 @@ def test_from_json_rejects_other_documents():
     with pytest.raises(ValueError, match="not a FuzzyFrictionModel"):
         FuzzyFrictionModel.from_json('{"format": "other"}')
 
+
+def test_from_json_checks_the_stored_hyperparameters(clean_model):
+    d = json.loads(clean_model.to_json())
+    d["params"]["tsk_b"] = 5.0
+    with pytest.raises(ValueError, match=r"tsk_b must be in \[1.5, 2\], got 5.0"):
+        FuzzyFrictionModel.from_json(json.dumps(d))
 
 
 def test_one_direction_only():

@@ -33,6 +33,7 @@ Modules, one job each:
 :mod:`.rules`           TSK rule sets: memberships, zeta, theta, output (15-18)
 :mod:`.training`        hybrid / robust training, pruning, robust weights
 :mod:`.pipeline`        data -> trained rule sets (the steps above in order)
+:mod:`.estimator`       scikit-learn conventions, :class:`NotFittedError`
 :mod:`.model`           :class:`FuzzyFrictionModel`, :func:`build_fuzzy_model`
 :mod:`.persistence`     exact JSON round trip
 ======================  =====================================================
@@ -40,9 +41,10 @@ Modules, one job each:
 
 from __future__ import annotations
 
+from .estimator import NotFittedError
 from .llp import LLP, piecewise_linear
 from .membership import default_width
-from .model import FuzzyFrictionModel, NotFittedError, build_fuzzy_model
+from .model import FuzzyFrictionModel, build_fuzzy_model
 from .sifm import Relevance, action_curve, relevance
 
 __all__ = ["FuzzyFrictionModel", "build_fuzzy_model", "action_curve", "default_width",

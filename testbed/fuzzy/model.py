@@ -3,6 +3,8 @@
 ``fit`` runs the pipeline of the package (SIFM and relevance, LLPs, rule sets,
 training) and keeps the fitted state; ``predict``, ``zeta`` and
 ``zeta_scalar`` evaluate it, each with a scalar path for 1 kHz control loops.
+The estimator follows scikit-learn's conventions: ``__init__`` only stores the
+hyperparameters, ``fit`` checks them, learned attributes end in ``_``.
 """
 
 from __future__ import annotations
@@ -11,13 +13,14 @@ import numpy as np
 
 from ..validation import choice, integer, nonnegative, positive, real
 from . import persistence
+from .estimator import Estimator, learned
 from .llp import APPROXIMATIONS
 from .pipeline import fit_rule_sets
 from .rules import arrange, design, fill_zeta, offsets, scalar_output, scalar_table, theta_of
 from .sifm import as_data
 from .training import TRAININGS
 
-__all__ = ["FuzzyFrictionModel", "build_fuzzy_model", "NotFittedError"]
+__all__ = ["FuzzyFrictionModel", "build_fuzzy_model"]
 
 
 def _flat(v, x):
@@ -29,11 +32,7 @@ def _flat(v, x):
     return va, xa, shape
 
 
-class NotFittedError(ValueError, AttributeError):
-    """Raised when a model is used before :meth:`FuzzyFrictionModel.fit`."""
-
-
-class FuzzyFrictionModel:
+class FuzzyFrictionModel(Estimator):
     """TSK fuzzy friction model, eqs (15)-(18), built from LLPs and trained.
 
     Rules ``IF v IS mu_j THEN F_j = p1_j v + p0_j`` with generalised-bell
@@ -165,7 +164,12 @@ class FuzzyFrictionModel:
     ('velocity',)
     >>> abs(model(0.5) - 1.25) < 0.05
     True
+    >>> copy = FuzzyFrictionModel(**model.get_params())      # unfitted, same settings
+    >>> copy.fit(d).to_json() == model.to_json()
+    True
     """
+
+    _FITTED = "blocks_"
 
     def __init__(self, delta=None, approximation="mean-square", training="robust", epochs=40,
                  validation_fraction=0.2, seed=0, a=None, b=None, tsk_b=1.75, patience=8,
@@ -183,7 +187,6 @@ class FuzzyFrictionModel:
         self.prune_tolerance = prune_tolerance
         self.max_rules = max_rules
         self.min_samples = min_samples
-        self._validated_params()
 
     # ------------------------------------------------------------------ params
     def _validated_params(self):
@@ -205,17 +208,6 @@ class FuzzyFrictionModel:
             "max_rules": integer("max_rules", self.max_rules, ge=1),
             "min_samples": integer("min_samples", self.min_samples, ge=1),
         }
-
-    def get_params(self):
-        """Hyperparameters as a dict (sklearn-like)."""
-        return {k: getattr(self, k) for k in ("delta", "approximation", "training", "epochs",
-                                              "validation_fraction", "seed", "a", "b", "tsk_b",
-                                              "patience", "prune_tolerance", "max_rules",
-                                              "min_samples")}
-
-    def __repr__(self):
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"FuzzyFrictionModel({args})"
 
     # ------------------------------------------------------------------ fit
     def fit(self, data):
@@ -269,39 +261,16 @@ class FuzzyFrictionModel:
         self.position_rules_ = sum(b.m for b in blocks if b.input == "position")
         # scalar hot path: plain tuples of floats per rule set, and their theta offsets
         tables = {b.key: scalar_table(b) for b in blocks}
-        self._neg = tables.get(("velocity", -1), ())
-        self._pos = tables.get(("velocity", 1), ())
-        self._posn = tables.get(("position", 0), ())
-        self._offs, self._n_theta = offsets(blocks)
+        self._neg_ = tables.get(("velocity", -1), ())
+        self._pos_ = tables.get(("velocity", 1), ())
+        self._posn_ = tables.get(("position", 0), ())
+        self._offsets_, self._n_theta_ = offsets(blocks)
 
-    def _check_fitted(self):
-        if not hasattr(self, "blocks_"):
-            raise NotFittedError("this FuzzyFrictionModel is not fitted yet: call fit(data) or "
-                                 "build_fuzzy_model(data) first")
-
-    @property
-    def inputs(self):
-        """Inputs judged relevant: ``("velocity",)`` or ``("position", "velocity")``."""
-        self._check_fitted()
-        return self.inputs_
-
-    @property
-    def rules(self):
-        """Total number of rules (both directions, plus position rules)."""
-        self._check_fitted()
-        return self.rules_
-
-    @property
-    def rules_per_direction(self):
-        """``(rules for v < 0, rules for v > 0)``."""
-        self._check_fitted()
-        return self.rules_per_direction_
-
-    @property
-    def theta(self):
-        """Consequent vector of eq (18), shape (2 * rules,), read-only."""
-        self._check_fitted()
-        return self.theta_
+    inputs = learned("inputs_", 'Inputs judged relevant: ``("velocity",)`` or '
+                                '``("position", "velocity")``.')
+    rules = learned("rules_", "Total number of rules (both directions, plus position rules).")
+    rules_per_direction = learned("rules_per_direction_", "``(rules for v < 0, rules for v > 0)``.")
+    theta = learned("theta_", "Consequent vector of eq (18), shape (2 * rules,), read-only.")
 
     # ------------------------------------------------------------------ evaluation
     def _need_x(self, x):
@@ -312,13 +281,13 @@ class FuzzyFrictionModel:
     def _predict_scalar(self, v, x):
         """Output at the float ``v`` (and ``x`` when position is an input), N."""
         if v > 0.0:
-            out = scalar_output(self._pos, v) if self._pos else 0.0
+            out = scalar_output(self._pos_, v) if self._pos_ else 0.0
         elif v < 0.0:
-            out = scalar_output(self._neg, v) if self._neg else 0.0
+            out = scalar_output(self._neg_, v) if self._neg_ else 0.0
         else:
             out = 0.0
-        if self._posn:
-            out += scalar_output(self._posn, float(x))
+        if self._posn_:
+            out += scalar_output(self._posn_, float(x))
         return out
 
     def predict(self, v, x=None):
@@ -343,7 +312,7 @@ class FuzzyFrictionModel:
         NotFittedError
             Before :meth:`fit`.
         """
-        if type(v) is float and hasattr(self, "_n_theta") and (x is not None or not self._posn):
+        if type(v) is float and hasattr(self, "_n_theta_") and (x is not None or not self._posn_):
             return self._predict_scalar(v, x)       # hot path (1 kHz control loops)
         self._check_fitted()
         self._need_x(x)
@@ -372,8 +341,8 @@ class FuzzyFrictionModel:
             Shape ``(2 * rules,)`` for a scalar ``v``, ``(n, 2 * rules)`` for an
             array of n velocities.  Entries of the inactive direction are 0.
         """
-        if type(v) is float and (x is None or type(x) is float) and hasattr(self, "_n_theta"):
-            if x is None and self._posn:
+        if type(v) is float and (x is None or type(x) is float) and hasattr(self, "_n_theta_"):
+            if x is None and self._posn_:
                 self._need_x(x)
             return np.array(self.zeta_scalar(v, x))    # hot path
         self._check_fitted()
@@ -400,21 +369,30 @@ class FuzzyFrictionModel:
         -------
         list or numpy.ndarray
             ``out``.
+
+        Raises
+        ------
+        NotFittedError
+            Before :meth:`fit`.
         """
-        n = self._n_theta
+        try:
+            n = self._n_theta_
+        except AttributeError:
+            self._check_fitted()
+            raise
         if out is None:
             out = [0.0] * n
         else:
             for i in range(n):
                 out[i] = 0.0
         if v > 0.0:
-            fill_zeta(self._pos, v, out, self._offs.get(("velocity", 1), 0))
+            fill_zeta(self._pos_, v, out, self._offsets_.get(("velocity", 1), 0))
         elif v < 0.0:
-            fill_zeta(self._neg, v, out, self._offs.get(("velocity", -1), 0))
-        if self._posn:
+            fill_zeta(self._neg_, v, out, self._offsets_.get(("velocity", -1), 0))
+        if self._posn_:
             if x is None:
                 raise ValueError("x is required: this model uses position")
-            fill_zeta(self._posn, float(x), out, self._offs[("position", 0)])
+            fill_zeta(self._posn_, float(x), out, self._offsets_[("position", 0)])
         return out
 
     # ------------------------------------------------------------------ persistence

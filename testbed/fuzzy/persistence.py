@@ -33,6 +33,9 @@ def to_json(model):
 def from_json(cls, text):
     """A fitted ``cls`` rebuilt from :func:`to_json` output.
 
+    The stored hyperparameters are checked as :meth:`FuzzyFrictionModel.fit`
+    checks them.
+
     Raises
     ------
     ValueError
@@ -47,6 +50,7 @@ def from_json(cls, text):
     if d.get("version") != _VERSION:
         raise ValueError(f"unsupported version {d.get('version')!r}, expected {_VERSION}")
     model = cls(**d["params"])
+    model._validated_params()
     model.relevance_ = {k: Relevance(k, r["spread"], r["null_quantile"], r["floor"],
                                      r["relevant"]) for k, r in d["relevance"].items()}
     model.action_curves_ = None
