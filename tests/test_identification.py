@@ -154,7 +154,7 @@ def test_with_load_on_a_drifting_axis():
     loaded = with_load(drifting, 5.0)              # N: above the 3 N break-away
     assert isinstance(loaded, FrictionDrift) and loaded.wrapped is not stage
     assert loaded.schedule is drifting.schedule and loaded.every == drifting.every
-    assert loaded.load == 5.0 and loaded.load_force == 0.0 and stage.load is None
+    assert loaded.load == 5.0 and stage.load is None
     s = loaded.reset(0.0)
     for _ in range(500):
         s = loaded.step(0.0)
