@@ -5,7 +5,7 @@ See README.md for the set-up and the scenarios.
 
 from .parameters import LINEAR_STAGE, ROTARY_AXIS, LUGRE_CANONICAL
 from .friction import CoulombViscous, Stribeck, LuGre, Ripple, FrictionLaw, FrictionSum
-from .plant import Axis, LinearStage, RotaryAxis, Sample
+from .plant import Axis, LinearStage, RotaryAxis, Sample, AxisBatch, BatchSample
 from .trajectories import Reference, Sine, Constant, PointToPoint
 from .controllers import Controller, AdaptiveBackstepping, PID
 from .simulate import simulate, Run
@@ -24,7 +24,7 @@ __all__ = [
     # friction laws
     "CoulombViscous", "Stribeck", "LuGre", "Ripple", "FrictionLaw", "FrictionSum",
     # plants
-    "Axis", "LinearStage", "RotaryAxis", "Sample",
+    "Axis", "LinearStage", "RotaryAxis", "Sample", "AxisBatch", "BatchSample",
     # references
     "Reference", "Sine", "Constant", "PointToPoint",
     # controllers and the closed loop

@@ -102,7 +102,11 @@ def pack(law: FrictionLaw, h: float, mass: float) -> Program:
             tags.append("LuGre")
             sig.append(term.sigma0)
         elif isinstance(term, Ripple):
-            for a, w, ph in term.terms():
+            # every harmonic, zero amplitudes included (0 sin(.) adds nothing), so
+            # that laws differing only in amplitudes share one layout (batches)
+            w1 = 2.0 * math.pi / term.pitch
+            for k, (a, ph) in enumerate(zip(term.amplitudes, term.phases), start=1):
+                w = k * w1
                 dyn += [HARMONIC, a, w, ph]
                 tags.append("harmonic")
         elif isinstance(term, (Stribeck, CoulombViscous)):

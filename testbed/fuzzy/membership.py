@@ -17,8 +17,9 @@ True
 from __future__ import annotations
 
 import numpy as np
+from numba.extending import register_jitable
 
-__all__ = ["bell", "bell_of_square", "default_width"]
+__all__ = ["bell", "bell_of_square", "bell_scalar", "default_width"]
 
 #: A scalar ``u^2`` at or above this gives membership 0 when ``b != 2`` (a Python
 #: float power would overflow; the array path gets ``1 / (1 + inf) = 0`` instead).
@@ -45,14 +46,22 @@ def bell_of_square(u2, b):
         membership 0; a scalar ``u2 >= 1e100`` with ``b != 2`` gives 0.
     """
     if isinstance(u2, float):                      # per-period scalar path
-        if b == 2.0:
-            return 1.0 / (1.0 + u2 * u2)
-        return 1.0 / (1.0 + u2 ** b) if u2 < _SCALAR_OVERFLOW else 0.0
+        return bell_scalar(u2, b)
     if np.ndim(b) == 0 and b == 2.0:
         w = u2 * u2
     else:
         w = np.power(u2, b)
     return 1.0 / (1.0 + w)
+
+
+@register_jitable
+def bell_scalar(u2, b):
+    """:func:`bell_of_square` of one float (the per-period path; numba compiles it too)."""
+    if b == 2.0:
+        return 1.0 / (1.0 + u2 * u2)
+    if u2 < _SCALAR_OVERFLOW:
+        return 1.0 / (1.0 + u2 ** b)
+    return 0.0
 
 
 def bell(u, b):

@@ -14,8 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
-from .membership import bell, bell_of_square
+from .membership import bell, bell_of_square, bell_scalar
 
 __all__ = ["RuleSet", "design", "theta_of", "set_theta", "predict", "from_llps", "arrange",
            "offsets", "scalar_table", "scalar_output", "fill_zeta"]
@@ -185,54 +186,85 @@ def predict(blocks, v, x):
 
 # --------------------------------------------------------------------------- scalar paths
 def scalar_table(block):
-    """The rules of ``block`` as a tuple of ``(c, 1 / a, b, p1, p0)`` Python floats."""
-    return tuple((float(c), 1.0 / float(a), float(b), float(p1), float(p0))
-                 for c, a, b, p1, p0 in zip(block.c, block.a, block.b, block.p1, block.p0))
+    """The rules of ``block`` as five tuples ``(c, 1 / a, b, p1, p0)`` of Python floats."""
+    return (tuple(float(c) for c in block.c), tuple(1.0 / float(a) for a in block.a),
+            tuple(float(b) for b in block.b), tuple(float(p) for p in block.p1),
+            tuple(float(p) for p in block.p0))
+
+
+@register_jitable
+def rule_output(c, ia, b, p1, p0, m, u):
+    """Output of ``m`` rules at the float ``u``, N: the weighted mean of eq (17).
+
+    ``c, ia, b, p1, p0`` are sequences (tuples in Python, array rows in the
+    compiled batch paths).  Far outside every bell the nearest rule's line is
+    used; 0.0 for no rules (or when every distance overflows).
+    """
+    num = 0.0
+    den = 0.0
+    best = -1
+    best_d = math.inf
+    for j in range(m):
+        t = (u - c[j]) * ia[j]
+        t2 = t * t
+        mu = bell_scalar(t2, b[j])
+        num += mu * (p1[j] * u + p0[j])
+        den += mu
+        if t2 < best_d:
+            best = j
+            best_d = t2
+    if den > 0.0:
+        return num / den
+    if best >= 0:
+        return p1[best] * u + p0[best]
+    return 0.0
 
 
 def scalar_output(rules, u):
-    """Output of one rule set (a :func:`scalar_table`) at the float ``u``, N.
-
-    Far outside every bell the nearest rule's line is used; 0.0 for no rules.
-    """
-    num = den = 0.0
-    best, best_d = None, math.inf
-    for c, ia, b, p1, p0 in rules:
-        t = (u - c) * ia
-        t2 = t * t
-        mu = bell_of_square(t2, b)
-        num += mu * (p1 * u + p0)
-        den += mu
-        if t2 < best_d:
-            best, best_d = (p1, p0), t2
-    if den > 0.0:
-        return num / den
-    return best[0] * u + best[1] if best is not None else 0.0
+    """Output of one rule set (a :func:`scalar_table`) at the float ``u``, N."""
+    if not rules:
+        return 0.0
+    return rule_output(*rules, len(rules[0]), u)
 
 
-def fill_zeta(rules, u, out, k0):
-    """Write one rule set's zeta entries ``nu_j u, nu_j`` at ``out[k0:]`` for the float ``u``.
+@register_jitable
+def rule_zeta(c, ia, b, m, u, out, k0):
+    """Write the zeta entries ``nu_j u, nu_j`` of ``m`` rules at ``out[k0:]`` for the float ``u``.
 
     ``nu_j`` are the normalised memberships; far outside every bell the
-    nearest rule gets 1.  ``out`` is a list or an array (no allocation).
+    nearest rule gets 1.  No allocation (the memberships are computed twice).
     """
-    if not rules:
+    if m == 0:
         return
-    mus = []
     den = 0.0
-    for c, ia, b, _p1, _p0 in rules:
-        t = (u - c) * ia
-        mu = bell_of_square(t * t, b)
-        mus.append(mu)
-        den += mu
+    for j in range(m):
+        t = (u - c[j]) * ia[j]
+        den += bell_scalar(t * t, b[j])
     if not den > 0.0:                    # far outside every bell: nearest rule
-        d = [abs((u - c) * ia) for c, ia, *_ in rules]
-        mus = [0.0] * len(rules)
-        mus[d.index(min(d))] = 1.0
-        den = 1.0
+        best = 0
+        best_d = math.inf
+        for j in range(m):
+            d = abs((u - c[j]) * ia[j])
+            if d < best_d:
+                best = j
+                best_d = d
+        k = k0
+        for j in range(m):
+            nm = 1.0 if j == best else 0.0
+            out[k] = nm * u
+            out[k + 1] = nm
+            k += 2
+        return
     k = k0
-    for mu in mus:
-        nm = mu / den
+    for j in range(m):
+        t = (u - c[j]) * ia[j]
+        nm = bell_scalar(t * t, b[j]) / den
         out[k] = nm * u
         out[k + 1] = nm
         k += 2
+
+
+def fill_zeta(rules, u, out, k0):
+    """Write one rule set's (a :func:`scalar_table`) zeta entries at ``out[k0:]``."""
+    if rules:
+        rule_zeta(rules[0], rules[1], rules[2], len(rules[0]), u, out, k0)
