@@ -74,7 +74,7 @@ def track(step, n):
     x = reference(0)
     xs = [x]
     integral = 0.0
-    e_prev = 0.0
+    e_prev = 0.0          # x starts on the reference: e_0 = 0, no derivative kick
     for k in range(n):
         e = reference(k) - x
         u = KP * e + KI * integral + KD * (e - e_prev) / T
@@ -147,7 +147,7 @@ def speedup(best, err, col, lane, tbed):
     if not ok:
         return "none"
     fast = min(ok, key=best.get)
-    return f"{best[lane] / best[fast]:.1f}x ({fast[8:]})"
+    return f"{best[lane] / best[fast]:.1f}x ({fast})"
 
 
 def main(argv=None):
@@ -159,10 +159,11 @@ def main(argv=None):
     ref = track(scipy_plant("Radau", x0, **TIGHT), n)
     axes = {h: tb.LinearStage(encoder_resolution=None, current_limit=None, stroke=None,
                               timestep=h, control_period=T) for h in STEPS}
-    cases = {"scipy LSODA, default tol": lambda: scipy_plant("LSODA", x0),
-             "scipy Radau, default tol": lambda: scipy_plant("Radau", x0)}
-    for h, axis in axes.items():
-        cases[f"testbed h = {h:g} s"] = lambda axis=axis: testbed_plant(axis, x0)
+    lanes = {f"scipy {method}": lambda method=method: scipy_plant(method, x0)
+             for method in ("LSODA", "Radau")}
+    steps = {f"testbed h = {h:g} s": lambda axis=axis: testbed_plant(axis, x0)
+             for h, axis in axes.items()}
+    cases = {**lanes, **steps}
     best = {name: math.inf for name in cases}
     err = {}
     for _ in range(args.repeats):              # interleaved: machine drifts hit all cases
@@ -170,19 +171,16 @@ def main(argv=None):
             dt, xs = timed(make, n)
             best[name] = min(best[name], dt)
             err[name] = (abs(xs[-1] - ref[-1]), max(abs(a - b) for a, b in zip(xs, ref)))
-    print(f"{n} periods of {T * 1e3:g} ms, best of {args.repeats}; errors against Radau "
-          f"rtol {TIGHT['rtol']:g}, atol {TIGHT['atol']:g}; x_ref(10 s) = {ref[-1]:.9f} m")
-    print(f"{'case':28s} {'time s':>8s} {'|x(10 s) err| m':>16s} {'max |x_k err| m':>16s}")
+    print(f"{n} periods of {T * 1e3:g} ms, CPU time best of {args.repeats}; scipy at default "
+          f"tolerances; errors against Radau rtol {TIGHT['rtol']:g}, atol {TIGHT['atol']:g}")
+    print(f"{'case':22s} {'time s':>8s} {'|x(10 s) err| m':>16s} {'max |x_k err| m':>16s}")
     for name in cases:
-        print(f"{name:28s} {best[name]:8.3f} {err[name][0]:16.2e} {err[name][1]:16.2e}")
-    tbed = [name for name in cases if name.startswith("testbed")]
-    lanes = [name for name in cases if name.startswith("scipy")]
-    print("speed-up of testbed: the lane's time over the fastest testbed step at equal or "
-          "better error")
+        print(f"{name:22s} {best[name]:8.3f} {err[name][0]:16.2e} {err[name][1]:16.2e}")
+    print("speed-up: the scipy lane's time over the fastest testbed step at equal or better error")
     for lane in lanes:
-        print(f"  vs {lane[6:11]}: by x(10 s) error {speedup(best, err, 0, lane, tbed)}, "
-              f"by max error {speedup(best, err, 1, lane, tbed)}")
-    tb_ok = [name for name in tbed if err[name][0] <= TARGET]
+        print(f"  vs {lane}: by x(10 s) error {speedup(best, err, 0, lane, steps)}, "
+              f"by max error {speedup(best, err, 1, lane, steps)}")
+    tb_ok = [name for name in steps if err[name][0] <= TARGET]
     sp_ok = [name for name in lanes if err[name][0] <= TARGET]
     if tb_ok and sp_ok:
         ratio = min(best[k] for k in sp_ok) / min(best[k] for k in tb_ok)
