@@ -8,156 +8,24 @@ Each control period ``k`` (``t_k = k * control_period``)::
 
 The controller sees only the sample; the recorder also reads the axis' truth
 (true position, velocity, friction force, mass, force constant), which is the
-simulation's business and never the controller's.
+simulation's business and never the controller's.  The record is a
+:class:`testbed.run.Run` (re-exported here).  The loop knows controllers only
+by their protocol (``reset``, ``update`` and the optional attributes it
+records); it imports none.
 """
 
 from __future__ import annotations
 
 import math
-import os
 import sys
-import tempfile
 import time
 import warnings
 
 import numpy as np
 
+from .run import Run
+
 __all__ = ["simulate", "Run"]
-
-
-class Run:
-    """Recorded closed-loop run (arrays of length n, one entry per control period).
-
-    Attributes
-    ----------
-    t : ndarray
-        Sample times t_k, s.
-    x_ref, v_ref : ndarray
-        Reference position (m) and velocity (m/s) at t_k.
-    x, v : ndarray
-        True position (m) and velocity (m/s) at t_k.
-    x_meas, v_est : ndarray
-        Encoder position and velocity estimate the controller saw at t_k.
-    current : ndarray
-        Current applied over [t_k, t_k+1], A (after saturation).
-    command : ndarray
-        Current commanded at t_k, A (before the drive's saturation).
-    saturated : ndarray of bool
-        Whether the drive clipped ``command[k]``.
-    friction : ndarray
-        True friction force of the last physics step of period k, N (N m).
-    parameters : ndarray (n, p) or None
-        Controller estimates after the update at t_k (adaptive controllers).
-    regressor : ndarray (n, p) or None
-        The controller's regressor xi at t_k.
-    e1, e2 : ndarray or None
-        The controller's errors at t_k (m, m/s).
-    lyapunov : ndarray or None
-        V of eq (32) with the run's ideal parameters (adaptive controllers).
-    D_true : ndarray or None
-        True D of eq (25) at t_k, A: ``m_o vd_dot + F_friction / phi``.
-    diverged : str or None
-        Why the run stopped early, or None.
-    """
-
-    _ARRAYS = ("t", "x_ref", "v_ref", "x", "v", "x_meas", "v_est", "current", "command",
-               "saturated", "friction", "parameters", "regressor", "e1", "e2", "vd_dot",
-               "D_true", "lyapunov")
-
-    def __init__(self, **kw):
-        for name in self._ARRAYS:
-            setattr(self, name, kw.pop(name, None))
-        self.settle = kw.pop("settle", 0.0)
-        self.diverged = kw.pop("diverged", None)
-        self.m_o_true = kw.pop("m_o_true", None)
-        self.force_constant = kw.pop("force_constant", None)
-        self.parameter_names = kw.pop("parameter_names", None)
-        self.controller = kw.pop("controller", "")
-        self.wall_time = kw.pop("wall_time", 0.0)
-        if kw:
-            raise TypeError(f"unexpected Run fields {sorted(kw)}")
-
-    def __len__(self):
-        return len(self.t)
-
-    @property
-    def error(self):
-        """True position error ``x_ref - x``, m."""
-        return self.x_ref - self.x
-
-    def _window(self):
-        return self.t >= self.settle
-
-    def ideal_parameters(self):
-        """Least-squares A* of the run (after the settle time, unsaturated samples).
-
-        Returns
-        -------
-        ndarray or None
-            None when the controller is not adaptive.
-        """
-        if self.regressor is None or self.D_true is None:
-            return None
-        from .controllers.backstepping import AdaptiveBackstepping
-        w = self._window() & ~self.saturated
-        if np.count_nonzero(w) < self.regressor.shape[1]:
-            w = ~self.saturated
-        if np.count_nonzero(w) < self.regressor.shape[1]:
-            return None
-        return AdaptiveBackstepping.ideal_parameters(self.regressor[w], self.D_true[w])
-
-    def metrics(self):
-        """Summary figures after the settle time.
-
-        Returns
-        -------
-        dict
-            ``rms_error``, ``max_error`` (m, true position), ``rms_current`` (A),
-            ``max_current`` (A), ``saturated_fraction``, ``parameters_final``,
-            ``parameters_ideal`` (adaptive controllers, else None), ``diverged``.
-        """
-        w = self._window()
-        e = self.error[w]
-        i = self.current[w]
-        out = {
-            "rms_error": float(np.sqrt(np.mean(e ** 2))) if e.size else math.nan,
-            "max_error": float(np.max(np.abs(e))) if e.size else math.nan,
-            "rms_current": float(np.sqrt(np.mean(i ** 2))) if i.size else math.nan,
-            "max_current": float(np.max(np.abs(i))) if i.size else math.nan,
-            "saturated_fraction": float(np.mean(self.saturated[w])) if e.size else math.nan,
-            "parameters_final": None if self.parameters is None else self.parameters[-1].copy(),
-            "parameters_ideal": self.ideal_parameters(),
-            "diverged": self.diverged,
-        }
-        return out
-
-    def save_npz(self, path):
-        """Write the arrays to ``path`` (.npz), atomically (temp file, then rename).
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-        """
-        path = os.fspath(path)
-        data = {k: getattr(self, k) for k in self._ARRAYS if getattr(self, k) is not None}
-        data["settle"] = np.float64(self.settle)
-        data["diverged"] = np.str_(self.diverged or "")
-        if self.parameter_names is not None:
-            data["parameter_names"] = np.array(self.parameter_names)
-        d = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(prefix=".run-", suffix=".npz.tmp", dir=d)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, **data)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-
-    def __repr__(self):
-        return (f"Run(n={len(self)}, duration={self.t[-1] if len(self) else 0.0:.3f} s, "
-                f"controller={self.controller}, diverged={self.diverged!r})")
 
 
 def _check_reference(reference):

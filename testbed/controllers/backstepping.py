@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from ..least_squares import least_squares
 from .base import Controller, check_nonnegative, check_positive, model_function
 
 __all__ = ["AdaptiveBackstepping"]
@@ -422,16 +423,10 @@ class AdaptiveBackstepping(Controller):
         Returns
         -------
         ndarray, shape (p,)
+            Rows with a non-finite entry are left out
+            (:func:`testbed.least_squares.least_squares`).
         """
-        X = np.asarray(xi_history, dtype=float)
-        if X.ndim == 1:
-            X = X[:, None]
-        D = np.asarray(D_history, dtype=float).ravel()
-        if X.shape[0] != D.size:
-            raise ValueError(f"xi_history has {X.shape[0]} rows but D_history {D.size} entries")
-        ok = np.all(np.isfinite(X), axis=1) & np.isfinite(D)
-        sol, *_ = np.linalg.lstsq(X[ok], D[ok], rcond=None)
-        return sol
+        return least_squares(xi_history, D_history, names=("xi_history", "D_history"))
 
     def __repr__(self):
         return (f"AdaptiveBackstepping(k1={self.k1!r}, k2={self.k2!r}, period={self.period!r}, "

@@ -1,0 +1,239 @@
+"""The record of one closed-loop run: :class:`Run` (written by :func:`testbed.simulate`).
+
+Arrays have one entry per control period ``k`` (``t_k = k * control_period``);
+on a linear stage positions are in m, forces in N, on a rotary axis in rad
+and N m (the units below give the linear one, the rotary one in brackets).
+:meth:`Run.save_npz` writes the arrays to an ``.npz`` file and
+:meth:`Run.load` reads it back.
+
+Examples
+--------
+>>> import numpy as np, tempfile, pathlib
+>>> t = np.arange(4) * 1e-3
+>>> z = np.zeros(4)
+>>> run = Run(t=t, x_ref=z, v_ref=z, x=np.array([0.0, 0.0, -2e-6, 1e-6]), v=z, x_meas=z,
+...           v_est=z, current=np.full(4, 0.2), command=np.full(4, 0.2),
+...           saturated=np.zeros(4, bool), friction=np.full(4, 2.0), settle=2e-3)
+>>> run.metrics()["max_error"], run.metrics()["rms_current"]
+(2e-06, 0.2)
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "run.npz"
+>>> run.save_npz(path)
+>>> back = Run.load(path)
+>>> np.array_equal(back.x, run.x), back.settle, back.diverged
+(True, 0.001, None)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from .least_squares import least_squares
+from .output import atomic_path
+
+__all__ = ["Run"]
+
+
+@dataclass(eq=False, repr=False)
+class Run:
+    """Recorded closed-loop run (arrays of length n, one entry per control period).
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times t_k, s.
+    x_ref : ndarray
+        Reference position at t_k, m (rad).
+    v_ref : ndarray
+        Reference velocity at t_k, m/s (rad/s).
+    x : ndarray
+        True position at t_k, m (rad).
+    v : ndarray
+        True velocity at t_k, m/s (rad/s).
+    x_meas : ndarray
+        Encoder position the controller saw at t_k, m (rad).
+    v_est : ndarray
+        Velocity estimate the controller saw at t_k, m/s (rad/s).
+    current : ndarray
+        Current applied over [t_k, t_k+1], A (after the drive's saturation).
+    command : ndarray
+        Current commanded at t_k, A (before the drive's saturation).
+    saturated : ndarray of bool
+        Whether the drive clipped ``command[k]``.
+    friction : ndarray
+        True friction force of the last physics step of period k, N (N m).
+    parameters : ndarray, shape (n, p), or None
+        Controller estimates A_hat after the update at t_k (adaptive
+        controllers), in the units of the controller's parameters.
+    regressor : ndarray, shape (n, p), or None
+        The controller's regressor xi at t_k (units of D per unit of A).
+    e1 : ndarray or None
+        The controller's position error at t_k, m (rad).
+    e2 : ndarray or None
+        The controller's velocity error at t_k, m/s (rad/s).
+    vd_dot : ndarray or None
+        The inertia component of the regressor at t_k, m/s^2 (rad/s^2).
+    D_true : ndarray or None
+        True D of eq (25) at t_k, A: ``m_o vd_dot + F_friction / phi``.
+    lyapunov : ndarray or None
+        V of eq (32) with the run's ideal parameters (adaptive controllers;
+        mixed units, as in the paper).
+    settle : float
+        Start of the metrics window, s.
+    diverged : str or None
+        Why the run stopped early, or None.
+    m_o_true : float or None
+        True ``m / phi``, A s^2/m (A s^2/rad).  Not stored by :meth:`save_npz`.
+    force_constant : float or None
+        True phi, N/A (N m/A).  Not stored by :meth:`save_npz`.
+    parameter_names : tuple of str or None
+        Names of the columns of ``parameters``.
+    controller : str
+        ``repr`` of the controller.  Not stored by :meth:`save_npz`.
+    wall_time : float
+        Wall-clock time of the loop, s.  Not stored by :meth:`save_npz`.
+    """
+
+    t: np.ndarray = None
+    x_ref: np.ndarray = None
+    v_ref: np.ndarray = None
+    x: np.ndarray = None
+    v: np.ndarray = None
+    x_meas: np.ndarray = None
+    v_est: np.ndarray = None
+    current: np.ndarray = None
+    command: np.ndarray = None
+    saturated: np.ndarray = None
+    friction: np.ndarray = None
+    parameters: np.ndarray | None = None
+    regressor: np.ndarray | None = None
+    e1: np.ndarray | None = None
+    e2: np.ndarray | None = None
+    vd_dot: np.ndarray | None = None
+    D_true: np.ndarray | None = None
+    lyapunov: np.ndarray | None = None
+    settle: float = 0.0
+    diverged: str | None = None
+    m_o_true: float | None = None
+    force_constant: float | None = None
+    parameter_names: tuple | None = None
+    controller: str = ""
+    wall_time: float = 0.0
+
+    #: the array fields, in the order :meth:`save_npz` writes them
+    _ARRAYS = ("t", "x_ref", "v_ref", "x", "v", "x_meas", "v_est", "current", "command",
+               "saturated", "friction", "parameters", "regressor", "e1", "e2", "vd_dot",
+               "D_true", "lyapunov")
+
+    def __len__(self):
+        return len(self.t)
+
+    @property
+    def error(self):
+        """True position error ``x_ref - x``, m (rad)."""
+        return self.x_ref - self.x
+
+    def _window(self):
+        return self.t >= self.settle
+
+    def ideal_parameters(self):
+        """Least-squares A* of the run (after the settle time, unsaturated samples).
+
+        Falls back to every unsaturated sample when the window holds fewer
+        than p of them.
+
+        Returns
+        -------
+        ndarray or None
+            In the units of the controller's parameters; None when the
+            controller is not adaptive (or too few samples).
+        """
+        if self.regressor is None or self.D_true is None:
+            return None
+        w = self._window() & ~self.saturated
+        if np.count_nonzero(w) < self.regressor.shape[1]:
+            w = ~self.saturated
+        if np.count_nonzero(w) < self.regressor.shape[1]:
+            return None
+        return least_squares(self.regressor[w], self.D_true[w])
+
+    def metrics(self):
+        """Summary figures after the settle time.
+
+        Returns
+        -------
+        dict
+            ``rms_error``, ``max_error`` (m (rad), true position),
+            ``rms_current``, ``max_current`` (A), ``saturated_fraction`` (of
+            the periods the drive clipped), ``parameters_final``,
+            ``parameters_ideal`` (adaptive controllers, else None),
+            ``diverged``.  NaN for an empty window.
+        """
+        w = self._window()
+        e = self.error[w]
+        i = self.current[w]
+        out = {
+            "rms_error": float(np.sqrt(np.mean(e ** 2))) if e.size else math.nan,
+            "max_error": float(np.max(np.abs(e))) if e.size else math.nan,
+            "rms_current": float(np.sqrt(np.mean(i ** 2))) if i.size else math.nan,
+            "max_current": float(np.max(np.abs(i))) if i.size else math.nan,
+            "saturated_fraction": float(np.mean(self.saturated[w])) if e.size else math.nan,
+            "parameters_final": None if self.parameters is None else self.parameters[-1].copy(),
+            "parameters_ideal": self.ideal_parameters(),
+            "diverged": self.diverged,
+        }
+        return out
+
+    def save_npz(self, path):
+        """Write the arrays to ``path`` (.npz, ``numpy.savez``), atomically.
+
+        Keys: every array field that is not None, ``settle`` (float64, s),
+        ``diverged`` (str, "" for None) and ``parameter_names`` (if any).
+        Written through :func:`testbed.output.atomic_path` (a temporary file,
+        then a rename).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+        """
+        data = {k: getattr(self, k) for k in self._ARRAYS if getattr(self, k) is not None}
+        data["settle"] = np.float64(self.settle)
+        data["diverged"] = np.str_(self.diverged or "")
+        if self.parameter_names is not None:
+            data["parameter_names"] = np.array(self.parameter_names)
+        with atomic_path(os.fspath(path), ".npz.tmp") as tmp:
+            with open(tmp, "wb") as f:
+                np.savez(f, **data)
+
+    @classmethod
+    def load(cls, path):
+        """Read a run written by :meth:`save_npz`.
+
+        The arrays come back bit for bit, ``settle`` as a float (s),
+        ``diverged`` as a str or None and ``parameter_names`` as a tuple of
+        str; ``m_o_true``, ``force_constant``, ``controller`` and
+        ``wall_time`` are not in the file and keep their defaults.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        Run
+        """
+        with np.load(os.fspath(path)) as d:
+            kw = {k: d[k] for k in cls._ARRAYS if k in d.files}
+            kw["settle"] = float(d["settle"])
+            kw["diverged"] = str(d["diverged"]) or None
+            if "parameter_names" in d.files:
+                kw["parameter_names"] = tuple(str(n) for n in d["parameter_names"])
+        return cls(**kw)
+
+    def __repr__(self):
+        return (f"Run(n={len(self)}, duration={self.t[-1] if len(self) else 0.0:.3f} s, "
+                f"controller={self.controller}, diverged={self.diverged!r})")
+
