@@ -1,7 +1,11 @@
-"""Controllers: the protocol (:mod:`.base`), adaptive backstepping, PID."""
+"""Controllers and their design: the protocol (:mod:`.base`), adaptive backstepping, PID.
+
+:func:`backstepping_bandwidth` is the backstepping loop's crossover, the
+frequency the studies design their PID for.
+"""
 
 from .base import Controller
-from .backstepping import AdaptiveBackstepping
+from .backstepping import AdaptiveBackstepping, backstepping_bandwidth
 from .pid import PID
 
-__all__ = ["Controller", "AdaptiveBackstepping", "PID"]
+__all__ = ["Controller", "AdaptiveBackstepping", "PID", "backstepping_bandwidth"]

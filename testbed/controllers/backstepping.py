@@ -28,7 +28,7 @@ import numpy as np
 from ..least_squares import least_squares
 from .base import Controller, check_nonnegative, check_positive, model_function
 
-__all__ = ["AdaptiveBackstepping"]
+__all__ = ["AdaptiveBackstepping", "backstepping_bandwidth"]
 
 _STRUCTURES = ("1", "2", "2m+1")
 _LAWS = ("a", "b", "c")
@@ -432,3 +432,44 @@ class AdaptiveBackstepping(Controller):
         return (f"AdaptiveBackstepping(k1={self.k1!r}, k2={self.k2!r}, period={self.period!r}, "
                 f"structure={self.structure!r}, law={self.law!r}, "
                 f"regressor={self.regressor_kind!r})")
+
+
+def backstepping_bandwidth(k1, k2, mass, force_constant, B=0.0):
+    """Gain crossover (Hz) of the backstepping loop's linear part on ``phi / (m s^2 + B s)``.
+
+    With the friction and inertia terms cancelled by ``D_hat``, eq (30) acts on
+    the position error as ``i = k2 de1/dt + (k1 k2 + 1) e1``, a PD; the
+    crossover solves ``|L(j w)| = 1`` (``scipy.optimize.brentq`` on
+    ``[1e-3, 1e6]`` rad/s).  A PID designed at this crossover
+    (:meth:`testbed.PID.design`) is the backstepping loop's fixed-gain peer.
+
+    Parameters
+    ----------
+    k1 : float
+        1/s.
+    k2 : float
+        A s/m (A s/rad).
+    mass : float
+        kg (kg m^2).
+    force_constant : float
+        N/A (N m/A).
+    B : float
+        N s/m (N m s/rad).
+
+    Returns
+    -------
+    float
+        Hz.
+
+    Examples
+    --------
+    >>> round(backstepping_bandwidth(200.0, 80.0, 2.5, 10.0, 4.0), 1)   # the stage, nominal
+    58.1
+    """
+    from scipy.optimize import brentq
+
+    def mag(w):
+        s = 1j * w
+        return abs((k2 * s + k1 * k2 + 1.0) * force_constant / (mass * s * s + B * s)) - 1.0
+
+    return brentq(mag, 1e-3, 1e6) / (2.0 * math.pi)

@@ -4,11 +4,13 @@
   comparison;
 * :mod:`testbed.plots.identification` - the paper's figures 1-4 (data, action
   curves, LLPs, final model);
-* :mod:`testbed.plots.studies` - friction-drift and model-accuracy studies.
+* :mod:`testbed.plots.studies` - friction-drift and model-accuracy studies;
+* :mod:`testbed.plots.open_loop` - the plants under an open-loop current.
 
 Every function takes arrays or result objects and returns a
 ``matplotlib.figure.Figure``; scenarios save it with
-:func:`testbed.output.save_figure` (atomic write).
+:func:`testbed.output.save_figure` (atomic write).  Nothing here imports a
+scenario (the arrows point from :mod:`testbed.scenarios` to the figures).
 """
 
 from __future__ import annotations

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..curves import model_curve
 from ..fuzzy import action_curve
 from . import new_figure
 
@@ -55,8 +56,6 @@ def _position_curve(model, data):
     levels).  The position origin is arbitrary (the encoder zero) and the
     SIFM's consequents pass through it, so the curve is evaluated with
     positions measured from one data span below the smallest position."""
-    from ..scenarios.identification import model_curve
-
     x, f = data.x, data.f
     resid = f - model_curve(model, data.v, (float(np.min(x)), float(np.max(x))))
     span = float(np.ptp(x)) or 1.0
@@ -128,8 +127,6 @@ def model_figure(model, data, law, units):
     ``law.steady_state(v)`` (no position: the sliding curve without ripple) is
     the truth; a position-dependent model is averaged over the data's positions.
     """
-    from ..scenarios.identification import model_curve
-
     _ux, uv, uf = units
     fig, axes = new_figure(1, 2, width=11.0, height=3.8)
     xr = (float(np.min(data.x)), float(np.max(data.x)))

@@ -33,6 +33,7 @@ import math
 import numpy as np
 
 from .. import plant
+from ..curves import model_curve
 from ..friction import FrictionSum
 from ..fuzzy import build_fuzzy_model
 from ..identification import (DEFAULT_POLES, SpeedSweep, acquire,
@@ -151,22 +152,13 @@ def true_static(law):
     raise ValueError(f"law {law!r} has no Coulomb level fc")
 
 
-def model_curve(model, v, x_range=None):
-    """The model's velocity characteristic: ``predict(v)``, or, if position is an
-    input, ``predict(v, x)`` averaged over 101 positions uniform in ``x_range``."""
-    if len(model.inputs) == 1:
-        return model.predict(v)
-    xs = np.linspace(x_range[0], x_range[1], 101)
-    return np.mean([model.predict(v, np.full_like(v, xx)) for xx in xs], axis=0)
-
-
 def rmse_vs_true(model, law, data):
     """RMS difference between the model and the true steady-state friction.
 
     Per direction, on 400 velocities uniform over the data's velocity range
     in that direction; the truth is ``law.steady_state(v)`` without position,
     i.e. the sliding curve without ripple (a position-dependent model is
-    averaged over the data's positions, :func:`model_curve`).
+    averaged over the data's positions, :func:`testbed.curves.model_curve`).
 
     Returns
     -------
@@ -301,7 +293,6 @@ def run(args) -> dict:
                                 for k, v in model.relevance_.items()}},
         "files": ["summary.json", "model.json", "data.npz", "acquisition.npz", *figures],
     }
-
 
 
 def main(argv=None):

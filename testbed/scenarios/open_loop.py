@@ -3,7 +3,8 @@
 The stage and the rotary axis are driven by ``i(t) = I sin(2 pi f t)`` with
 no controller: they stick while the thrust is below break-away, slide, and
 stick again near each reversal, so position, velocity and friction force show
-the Stribeck/LuGre behaviour of the plant directly.
+the Stribeck/LuGre behaviour of the plant directly.  The figure is
+:func:`testbed.plots.open_loop.open_loop`.
 """
 
 from __future__ import annotations
@@ -48,9 +49,11 @@ def simulate_open_loop(axis, amplitude, frequency, duration):
 
 
 def run(args) -> dict:
-    results, rows = {}, []
+    results, profiles, rows = {}, {}, []
     for name, (cls, amp, freq, units) in PROFILES.items():
         axis = cls(seed=args.seed)
+        profiles[name] = {"amplitude": amp, "frequency": freq, "units": units,
+                          "force_constant": axis.force_constant}
         r = simulate_open_loop(axis, amp, freq, args.duration)
         results[name] = r
         stuck = float(np.mean(np.abs(r["v"]) < 1e-4 * (1.0 if name == "linear-stage" else 10.0)))
@@ -60,7 +63,8 @@ def run(args) -> dict:
     print_table(rows, ["axis", "I_amp [A]", "max|x|", "max|v|", "max|F_fric|",
                        "stuck frac", "x unit"])
     if not args.no_plots:
-        _plot(results, args.out / "open_loop.png")
+        from ..plots.open_loop import open_loop
+        save_figure(open_loop(results, profiles), args.out / "open_loop.png")
     return {
         "axis": list(PROFILES),
         "runs": {name: {"current_amplitude": PROFILES[name][1],
@@ -70,42 +74,6 @@ def run(args) -> dict:
                         "units": dict(zip(("x", "v", "friction"), PROFILES[name][3]))}
                  for name, row in zip(PROFILES, rows)},
     }
-
-
-def _plot(results, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 2, figsize=(11, 7.5), sharex=True)
-    for col, (name, r) in enumerate(results.items()):
-        units = PROFILES[name][3]
-        ax = axes[0, col]
-        ax.plot(r["t"], r["x"], label="true")
-        ax.plot(r["t"], r["x_meas"], "--", lw=0.8, label="encoder")
-        ax.set_ylabel(f"position [{units[0]}]")
-        ax.set_title(f"{name}: i = {PROFILES[name][1]:g} A sin(2 pi {PROFILES[name][2]:g} Hz t)")
-        ax.legend(loc="upper right", fontsize=8)
-        ax = axes[1, col]
-        ax.plot(r["t"], r["v"], label="true")
-        ax.plot(r["t"], r["v_est"], lw=0.6, alpha=0.7, label="estimate")
-        ax.set_ylabel(f"velocity [{units[1]}]")
-        ax.legend(loc="upper right", fontsize=8)
-        ax = axes[2, col]
-        ax.plot(r["t"], r["friction"], label="friction")
-        ax.plot(r["t"], r["current"] * _phi(name), lw=0.8, alpha=0.7, label="thrust phi i")
-        ax.set_ylabel(f"force [{units[2]}]")
-        ax.set_xlabel("time [s]")
-        ax.legend(loc="upper right", fontsize=8)
-    for ax in axes.flat:
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    save_figure(fig, path)
-
-
-def _phi(name):
-    from ..parameters import LINEAR_STAGE, ROTARY_AXIS
-    return (LINEAR_STAGE if name == "linear-stage" else ROTARY_AXIS)["force_constant"]
 
 
 def main(argv=None):

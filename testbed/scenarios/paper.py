@@ -3,7 +3,8 @@
 Those two modules are a configuration (name, description, :data:`LINEAR` or
 :data:`ROTARY`) and :func:`entry_points`.  The axis configurations, the
 identification and the PID design are in :mod:`testbed.scenarios.shared`
-(re-exported here).
+(re-exported here); the backstepping loop's crossover is
+:func:`testbed.controllers.backstepping_bandwidth`.
 
 Pipeline (everything through the drive's currents and encoder samples):
 
@@ -49,11 +50,11 @@ import time
 
 import numpy as np
 
-from ..controllers import PID, AdaptiveBackstepping
+from ..controllers import PID, AdaptiveBackstepping, backstepping_bandwidth
 from ..output import save_figure, write_json, write_npz
 from .common import main_for, print_table
-from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_bandwidth, backstepping_options,
-                     closed_loop, design_pid, identify, log, settle_window)
+from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loop, design_pid,
+                     identify, log, settle_window)
 
 __all__ = ["AxisStudy", "LINEAR", "ROTARY", "add_arguments", "identify", "backstepping_bandwidth",
            "make_controllers", "run_study", "entry_points", "RUN_ORDER"]

@@ -5,9 +5,10 @@ Shared by ``linear-paper``/``rotary-paper`` (:mod:`testbed.scenarios.paper`),
 (:class:`AxisStudy`, :data:`LINEAR`, :data:`ROTARY`), the cold identification
 (:func:`identify`), the backstepping options every study starts from
 (:func:`backstepping_options`), the PID of the paper study with or without
-model feedforward (:func:`design_pid`), the metrics window
-(:func:`settle_window`) and one closed-loop run from ``x(0) = 0``
-(:func:`closed_loop`).
+model feedforward (:func:`design_pid`, at the crossover
+:func:`testbed.controllers.backstepping_bandwidth`, re-exported here), the
+metrics window (:func:`settle_window`) and one closed-loop run from
+``x(0) = 0`` (:func:`closed_loop`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import warnings
 from dataclasses import dataclass, field
 
 from .. import plant
-from ..controllers import PID
+from ..controllers import PID, backstepping_bandwidth
 from ..fuzzy import build_fuzzy_model
 from ..identification import acquire, calibrate_force_constant, fit_static
 from ..parameters import LINEAR_STAGE, PAPER_SINE_LINEAR, PAPER_SINE_ROTARY, ROTARY_AXIS
@@ -179,40 +180,6 @@ def identify(study: AxisStudy, seed=0, n=300, delta=None):
 
 
 # ----------------------------------------------------------------------------- controllers
-def backstepping_bandwidth(k1, k2, mass, force_constant, B=0.0):
-    """Gain crossover (Hz) of the backstepping loop's linear part on ``phi / (m s^2 + B s)``.
-
-    With the friction and inertia terms cancelled by ``D_hat``, eq (30) acts on
-    the position error as ``i = k2 de1/dt + (k1 k2 + 1) e1``, a PD; the
-    crossover solves ``|L(j w)| = 1``.
-
-    Parameters
-    ----------
-    k1 : float
-        1/s.
-    k2 : float
-        A s/m.
-    mass : float
-        kg (kg m^2).
-    force_constant : float
-        N/A (N m/A).
-    B : float
-        N s/m (N m s/rad).
-
-    Returns
-    -------
-    float
-        Hz.
-    """
-    from scipy.optimize import brentq
-
-    def mag(w):
-        s = 1j * w
-        return abs((k2 * s + k1 * k2 + 1.0) * force_constant / (mass * s * s + B * s)) - 1.0
-
-    return brentq(mag, 1e-3, 1e6) / (2.0 * math.pi)
-
-
 def backstepping_options(study: AxisStudy, **overrides):
     """Keyword arguments of :class:`testbed.AdaptiveBackstepping` every study starts from.
 
