@@ -47,6 +47,7 @@ from ..drift import FrictionDrift, lubricant_warming
 from ..output import save_figure, write_json
 from . import shared
 from .common import main_for, print_table
+from .records import run_record
 from .shared import ScaledModel, log  # noqa: F401  (ScaledModel: the former name, re-exported)
 
 #: The former name of :func:`testbed.scenarios.shared.identify` (kept for callers of this module).
@@ -148,16 +149,6 @@ def phase_metrics(run, edges):
     return out
 
 
-def _record(run, desc):
-    m = run.metrics()
-    return {"controller": desc, "rms_error": m["rms_error"], "max_error": m["max_error"],
-            "rms_current": m["rms_current"], "max_current": m["max_current"],
-            "saturated_fraction": m["saturated_fraction"],
-            "parameter_names": (list(run.parameter_names) if run.parameter_names else None),
-            "parameters_final": m["parameters_final"], "parameters_ideal": m["parameters_ideal"],
-            "diverged": m["diverged"], "wall_time_s": run.wall_time}
-
-
 # ----------------------------------------------------------------------------- the study
 def run(args) -> dict:
     study = shared.LINEAR
@@ -208,7 +199,7 @@ def run(args) -> dict:
         r = shared.closed_loop(study, c, duration, settle=settle, axis=axis)
         r.save_npz(out / f"{name}.npz")
         runs[name] = r
-        recs[name] = _record(r, desc)
+        recs[name] = run_record(r, desc)
         if drifting:
             recs[name]["friction_updates"] = axis.updates
         log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * recs[name]['rms_error']:.3g} um"

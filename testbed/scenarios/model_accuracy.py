@@ -38,6 +38,7 @@ from ..fuzzy import build_fuzzy_model
 from ..output import save_figure, write_json
 from . import shared
 from .common import main_for, print_table
+from .records import run_record
 from .shared import log
 
 NAME = "model-accuracy"
@@ -186,20 +187,13 @@ def run(args) -> dict:
         r.save_npz(out / f"{name}.npz")
         runs[name] = r
         models[name] = model
-        met = r.metrics()
         w = r.t >= settle
         e_rms, e_max, resid = _model_errors(model, truth, r.v_ref[w], data)
-        rec = {"controller": desc, "structure": structure,
-               "delta": None if model is None or model is sliding else float(model.delta_),
-               "rules": (int(model.rules) if hasattr(model, "rules") else None),
-               "model_rms_error": e_rms, "model_max_error": e_max, "model_data_residual": resid,
-               "rms_error": met["rms_error"], "max_error": met["max_error"],
-               "rms_current": met["rms_current"], "max_current": met["max_current"],
-               "saturated_fraction": met["saturated_fraction"],
-               "parameter_names": list(r.parameter_names) if r.parameter_names else None,
-               "parameters_final": met["parameters_final"],
-               "parameters_ideal": met["parameters_ideal"],
-               "diverged": met["diverged"], "wall_time_s": r.wall_time}
+        rec = run_record(r, desc, extra={
+            "structure": structure,
+            "delta": None if model is None or model is sliding else float(model.delta_),
+            "rules": (int(model.rules) if hasattr(model, "rules") else None),
+            "model_rms_error": e_rms, "model_max_error": e_max, "model_data_residual": resid})
         rec.update(signal_metrics(r, c, w))
         recs[name] = rec
         log(f"[{NAME}] {name}: {r.wall_time:.1f} s wall, RMS {1e6 * rec['rms_error']:.3g} um"

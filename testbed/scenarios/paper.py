@@ -4,7 +4,8 @@ Those two modules are a configuration (name, description, :data:`LINEAR` or
 :data:`ROTARY`) and :func:`entry_points`.  The axis configurations, the
 identification and the PID design are in :mod:`testbed.scenarios.shared`
 (re-exported here); the backstepping loop's crossover is
-:func:`testbed.controllers.backstepping_bandwidth`.
+:func:`testbed.controllers.backstepping_bandwidth`, the per-run summary entry
+:func:`testbed.scenarios.records.run_record`.
 
 Pipeline (everything through the drive's currents and encoder samples):
 
@@ -50,9 +51,10 @@ import time
 
 import numpy as np
 
-from ..controllers import PID, AdaptiveBackstepping, backstepping_bandwidth
+from ..controllers import AdaptiveBackstepping, backstepping_bandwidth
 from ..output import save_figure, write_json, write_npz
 from .common import main_for, print_table
+from .records import run_record
 from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loop, design_pid,
                      identify, log, settle_window)
 
@@ -140,50 +142,6 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
 
 
 # ----------------------------------------------------------------------------- the study
-def _saturated_fraction(run, study, window):
-    """Fraction of periods at the current limit: clipped by the drive or by the controller.
-
-    (The controllers clip their own command to the limit, so the drive's flag alone
-    would read 0.)
-    """
-    lim = study.parameters["current_limit"]
-    sat = run.saturated[window]
-    if lim is not None:
-        sat = sat | (np.abs(run.command[window]) >= lim * (1.0 - 1e-12))
-    return float(np.mean(sat)) if sat.size else None
-
-
-def _run_summary(name, run, controller, desc, study):
-    m = run.metrics()
-    q = study.encoder_resolution
-    rec = {
-        "controller": desc,
-        "rms_error": m["rms_error"], "max_error": m["max_error"],
-        "rms_error_counts": m["rms_error"] / q, "max_error_counts": m["max_error"] / q,
-        "rms_current": m["rms_current"], "max_current": m["max_current"],
-        "max_current_whole_run": float(np.max(np.abs(run.current))) if len(run) else None,
-        "saturated_fraction": _saturated_fraction(run, study, run.t >= run.settle),
-        "saturated_fraction_whole_run": _saturated_fraction(run, study, slice(None)),
-        "parameter_names": list(getattr(controller, "parameter_names", ()) or ()) or None,
-        "parameters_final": m["parameters_final"],
-        "parameters_ideal": m["parameters_ideal"],
-        "parameters_initial": (None if not hasattr(controller, "initial")
-                               else controller.initial),
-        "diverged": m["diverged"],
-        "wall_time_s": run.wall_time,
-    }
-    if isinstance(controller, AdaptiveBackstepping):
-        rec["gains"] = {"k1": controller.k1, "k2": controller.k2,
-                        "gamma": controller.gamma, "delta": controller.delta}
-    if isinstance(controller, PID):
-        rep = controller.design_report
-        rec["crossover_hz"] = rep["crossover_hz"]
-        rec["phase_margin_deg"] = rep["phase_margin_deg"]
-        rec["gain_margin_db"] = rep["gain_margin_db"]
-        rec["gains"] = {k: rep[k] for k in ("kp", "ki", "kd", "tau")}
-    return rec
-
-
 def _fmt_params(rec):
     names, fin, ide = rec["parameter_names"], rec["parameters_final"], rec["parameters_ideal"]
     if fin is None:
@@ -251,7 +209,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
         run.save_npz(out / f"{name}.npz")
         c, desc = ctrls[name]
         runs[name] = run
-        recs[name] = r = _run_summary(name, run, c, desc, study)
+        recs[name] = r = run_record(run, desc, study=study, controller=c)
         log(f"[{scenario}] {name}: {wall:.1f} s wall, RMS "
             f"{r['rms_error'] * study.error_scale:.3g} {study.error_unit}"
             + (f"  DIVERGED: {run.diverged}" if run.diverged else ""))
