@@ -112,7 +112,8 @@ def test_pid_feedforward_adds_model_current():
     (dict(kp=0.0, ki=0.0, kd=0.0), "all zero"),
     (dict(derivative_filter=-1.0), r"derivative_filter must be > 0 s"),
     (dict(anti_windup="magic"), "anti_windup must be"),
-    (dict(output_limit=0.0), r"current_limit must be > 0 A"),
+    (dict(output_limit=0.0), r"output_limit must be > 0 A or None, got 0.0"),
+    (dict(output_limit=-1.0), r"output_limit must be > 0 A"),
     (dict(feedforward=tb.CoulombViscous(1.0, 0.0)), "force_constant_nominal .* is required"),
     (dict(feedforward=3.0, force_constant_nominal=10.0), "feedforward must be None"),
 ])
@@ -127,7 +128,8 @@ def test_pid_bad_arguments(kw, match):
     (dict(crossover_hz=200.0), "crossover_hz must be below a tenth"),
     (dict(crossover_hz=-1.0), r"crossover_hz must be > 0 Hz"),
     (dict(phase_margin_deg=95.0), r"phase_margin_deg must be in \(0, 90\)"),
-    (dict(integral_ratio=0.5), "integral_ratio and filter_ratio must be > 1"),
+    (dict(integral_ratio=0.5), r"integral_ratio must be > 1, got 0.5"),
+    (dict(filter_ratio=1.0), r"filter_ratio must be > 1, got 1.0"),
 ])
 def test_pid_design_bad_arguments(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -238,13 +240,15 @@ def test_ideal_parameters_and_bound():
     (dict(structure="3"), "structure must be one of"),
     (dict(law="d"), "law must be one of"),
     (dict(regressor="noisy"), "regressor must be one of"),
-    (dict(gamma=-1.0), "gamma entries must be finite and > 0"),
+    (dict(gamma=-1.0), r"gamma entries must be > 0, got -1.0"),
+    (dict(gamma=math.nan), "gamma must be finite"),
     (dict(gamma=[1.0, 2.0, 3.0]), "gamma must be a scalar or have 2 entries"),
     (dict(initial=[0.2]), "initial must have 2 entries"),
     (dict(delta=-0.1), "delta must be >= 0"),
     (dict(mass_nominal=0.0), "mass_nominal must be > 0 kg"),
     (dict(friction_model=5.0), "friction_model must be None"),
-    (dict(regressor_scale=[1.0, -1.0]), "regressor_scale must have 2 finite entries > 0"),
+    (dict(regressor_scale=[1.0, -1.0]), r"regressor_scale entries must be > 0"),
+    (dict(regressor_scale=[1.0]), "regressor_scale must have 2 entries, got 1"),
 ])
 def test_backstepping_bad_arguments(kw, match):
     with pytest.raises((ValueError, TypeError), match=match):

@@ -26,7 +26,8 @@ import math
 import numpy as np
 
 from ..least_squares import least_squares
-from .base import Controller, check_nonnegative, check_positive, model_function
+from ..validation import choice, nonnegative, positive, vector
+from .base import Controller, model_function
 
 __all__ = ["AdaptiveBackstepping", "backstepping_bandwidth"]
 
@@ -135,22 +136,18 @@ class AdaptiveBackstepping(Controller):
                  friction_model=None, initial=None, regressor="desired",
                  current_limit=None):
         super().__init__(period=period, current_limit=current_limit)
-        self.k1 = check_positive("k1", k1, "1/s")
-        self.k2 = check_positive("k2", k2, "A s/m")
-        self.force_constant_nominal = check_positive("force_constant_nominal",
-                                                     force_constant_nominal, "N/A")
-        self.mass_nominal = check_positive("mass_nominal", mass_nominal, "kg")
+        self.k1 = positive("k1", k1, "1/s")
+        self.k2 = positive("k2", k2, "A s/m")
+        self.force_constant_nominal = positive("force_constant_nominal",
+                                               force_constant_nominal, "N/A")
+        self.mass_nominal = positive("mass_nominal", mass_nominal, "kg")
         self.m_oN = self.mass_nominal / self.force_constant_nominal
-        structure = str(structure)
-        if structure not in _STRUCTURES:
-            raise ValueError(f"structure must be one of {_STRUCTURES}, got {structure!r}")
-        if law not in _LAWS:
-            raise ValueError(f"law must be one of {_LAWS}, got {law!r}")
-        if regressor not in _REGRESSORS:
-            raise ValueError(f"regressor must be one of {_REGRESSORS}, got {regressor!r}")
-        self.structure, self.law, self.regressor_kind = structure, law, regressor
-        self.delta = check_nonnegative("delta", delta)
-        self.adaptation_time = check_positive("adaptation_time", adaptation_time, "s")
+        structure = choice("structure", str(structure), _STRUCTURES)
+        self.structure = structure
+        self.law = choice("law", law, _LAWS)
+        self.regressor_kind = choice("regressor", regressor, _REGRESSORS)
+        self.delta = nonnegative("delta", delta)
+        self.adaptation_time = positive("adaptation_time", adaptation_time, "s")
         self.friction_model = friction_model
         self._F = model_function(friction_model, "friction_model")
 
@@ -181,33 +178,21 @@ class AdaptiveBackstepping(Controller):
         if initial is None:
             a0 = default0
         else:
-            try:
-                a0 = np.asarray(initial, dtype=float).ravel()
-            except (TypeError, ValueError):
-                raise TypeError(f"initial must be a sequence of {p} numbers, got {initial!r}") \
-                    from None
-            if a0.size != p:
-                raise ValueError(f"initial must have {p} entries {names}, got {a0.size}")
-            if not np.all(np.isfinite(a0)):
-                raise ValueError(f"initial must be finite, got {initial!r}")
+            a0 = vector("initial", initial, size=p)
         self.initial = a0.copy()
 
         if gamma is None:
             sj = self._regressor_scale(regressor_scale, sizes, theta)
             g = self.k2 / (self.adaptation_time * sj ** 2)
         else:
-            try:
-                g = np.asarray(gamma, dtype=float).ravel()
-            except (TypeError, ValueError):
-                raise TypeError(f"gamma must be a number or a sequence of {p} numbers, "
-                                f"got {gamma!r}") from None
+            g = vector("gamma", gamma)
             if g.size == 1:
                 g = np.full(p, g[0])
             if g.size != p:
                 raise ValueError(f"gamma must be a scalar or have {p} entries {names}, "
                                  f"got {g.size}")
-            if not np.all(np.isfinite(g)) or np.any(g <= 0.0):
-                raise ValueError(f"gamma entries must be finite and > 0, got {gamma!r}")
+            if np.any(g <= 0.0):
+                raise ValueError(f"gamma entries must be > 0, got {gamma!r}")
         self.gamma = g
         self._theta0 = theta
         self.reset()
@@ -241,14 +226,9 @@ class AdaptiveBackstepping(Controller):
             s = np.maximum(s, 1e-3 * max(float(s.max()), 1e-300))
             s[zero] = 0.1 / np.maximum(np.abs(np.asarray(sizes, dtype=float)[zero]), 1e-12)
         else:
-            try:
-                s = np.asarray(scale, dtype=float).ravel()
-            except (TypeError, ValueError):
-                raise TypeError(f"regressor_scale must be None, a reference or {p} numbers, "
-                                f"got {scale!r}") from None
-            if s.size != p or not np.all(np.isfinite(s)) or np.any(s <= 0.0):
-                raise ValueError(f"regressor_scale must have {p} finite entries > 0, "
-                                 f"got {scale!r}")
+            s = vector("regressor_scale", scale, size=p)
+            if np.any(s <= 0.0):
+                raise ValueError(f"regressor_scale entries must be > 0, got {scale!r}")
         if not np.all(s > 0.0):
             raise ValueError("regressor_scale: the reference gives a zero regressor "
                              "(constant reference and no friction model); pass gamma")
@@ -381,7 +361,7 @@ class AdaptiveBackstepping(Controller):
         float or ndarray
             V (mixed units, as in the paper).
         """
-        m_o = check_positive("m_o_true", m_o_true)
+        m_o = positive("m_o_true", m_o_true, "A s^2/m")
         e1 = self.e1 if e1 is None else np.asarray(e1, dtype=float)
         e2 = self.e2 if e2 is None else np.asarray(e2, dtype=float)
         A_hat = self.parameters if A_hat is None else np.asarray(A_hat, dtype=float)
@@ -403,7 +383,7 @@ class AdaptiveBackstepping(Controller):
         float
             ``sqrt(eps_max^2 / k)``; ``inf`` when ``k2 <= 1/2``.
         """
-        eps = check_nonnegative("eps_max", eps_max, "A")
+        eps = nonnegative("eps_max", eps_max, "A")
         k = min(self.k1, self.k2 - 0.5)
         if k <= 0.0:
             return math.inf

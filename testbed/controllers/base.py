@@ -1,10 +1,12 @@
-"""The controller protocol and shared argument checks.
+"""The controller protocol and the friction-model adapter the controllers share.
 
 A controller sees only what a drive gives it: the :class:`testbed.Sample`
 ``(t, x, v, current, saturated)`` of the last control period (time, encoder
 position, estimated velocity, the current actually applied over the previous
 period and whether it was clipped) and the :class:`testbed.Reference` at
 ``sample.t``.  ``update`` returns the commanded motor current (A).
+
+Arguments are checked with :mod:`testbed.validation` (one message style).
 """
 
 from __future__ import annotations
@@ -13,9 +15,9 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from .._validation import check_finite, check_nonnegative, check_positive
+from ..validation import positive
 
-__all__ = ["Controller", "check_positive", "check_nonnegative", "check_finite", "model_function"]
+__all__ = ["Controller", "model_function"]
 
 
 def _scalar(y):
@@ -59,9 +61,8 @@ class Controller(ABC):
     """
 
     def __init__(self, *, period, current_limit=None):
-        self.period = check_positive("period", period, "s")
-        self.current_limit = (None if current_limit is None
-                              else check_positive("current_limit", current_limit, "A"))
+        self.period = positive("period", period, "s")
+        self.current_limit = positive("current_limit", current_limit, "A", allow_none=True)
 
     @abstractmethod
     def reset(self):

@@ -18,13 +18,12 @@ import math
 
 import numpy as np
 
-from .base import Controller, check_nonnegative, check_positive, model_function
+from ..validation import choice, nonnegative, positive, real
+from .base import Controller, model_function
 
 __all__ = ["PID"]
 
-
-def _gain(name, value, unit):
-    return check_nonnegative(name, value, unit)
+_METHODS = ("tustin", "zoh")
 
 
 class PID(Controller):
@@ -94,30 +93,24 @@ class PID(Controller):
                  anti_windup="back-calculation", tracking_time=None, feedforward=None,
                  feedforward_velocity="reference", force_constant_nominal=None,
                  method="tustin"):
+        output_limit = positive("output_limit", output_limit, "A", allow_none=True)
         super().__init__(period=period, current_limit=output_limit)
-        self.kp = _gain("kp", kp, "A/m")
-        self.ki = _gain("ki", ki, "A/(m s)")
-        self.kd = _gain("kd", kd, "A s/m")
+        self.kp = nonnegative("kp", kp, "A/m")
+        self.ki = nonnegative("ki", ki, "A/(m s)")
+        self.kd = nonnegative("kd", kd, "A s/m")
         if self.kp == 0.0 and self.ki == 0.0 and self.kd == 0.0:
             raise ValueError("kp, ki and kd are all zero: at least one gain must be > 0")
-        if derivative_on not in ("measurement", "error"):
-            raise ValueError(f"derivative_on must be 'measurement' or 'error', "
-                             f"got {derivative_on!r}")
-        if anti_windup not in ("back-calculation", "clamping", None):
-            raise ValueError(f"anti_windup must be 'back-calculation', 'clamping' or None, "
-                             f"got {anti_windup!r}")
-        if method not in ("tustin", "zoh"):
-            raise ValueError(f"method must be 'tustin' or 'zoh', got {method!r}")
-        if feedforward_velocity not in ("reference", "measured"):
-            raise ValueError(f"feedforward_velocity must be 'reference' or 'measured', "
-                             f"got {feedforward_velocity!r}")
+        choice("derivative_on", derivative_on, ("error", "measurement"))
+        choice("anti_windup", anti_windup, ("back-calculation", "clamping", None))
+        choice("method", method, _METHODS)
+        choice("feedforward_velocity", feedforward_velocity, ("reference", "measured"))
         if derivative_filter is not None and derivative_filter_n is not None:
             raise ValueError("give derivative_filter or derivative_filter_n, not both")
         h = self.period
         if derivative_filter is not None:
-            tau = check_positive("derivative_filter", derivative_filter, "s")
+            tau = positive("derivative_filter", derivative_filter, "s")
         elif derivative_filter_n is not None:
-            n = check_positive("derivative_filter_n", derivative_filter_n)
+            n = positive("derivative_filter_n", derivative_filter_n)
             if self.kp == 0.0:
                 raise ValueError("derivative_filter_n needs kp > 0 (tau = kd / (kp N))")
             tau = self.kd / (self.kp * n) if self.kd > 0.0 else h
@@ -134,15 +127,14 @@ class PID(Controller):
         if feedforward is not None:
             if force_constant_nominal is None:
                 raise ValueError("force_constant_nominal (N/A, > 0) is required with feedforward")
-        self.force_constant_nominal = (None if force_constant_nominal is None else
-                                       check_positive("force_constant_nominal",
-                                                      force_constant_nominal, "N/A"))
+        self.force_constant_nominal = positive("force_constant_nominal", force_constant_nominal,
+                                               "N/A", allow_none=True)
         if tracking_time is None:
             Ti = self.kp / self.ki if self.ki > 0.0 and self.kp > 0.0 else h
             Td = self.kd / self.kp if self.kp > 0.0 else 0.0
             Tt = math.sqrt(Ti * Td) if Td > 0.0 else Ti
             tracking_time = max(Tt, h)
-        self.tracking_time = check_positive("tracking_time", tracking_time, "s")
+        self.tracking_time = positive("tracking_time", tracking_time, "s")
         self.design_report = None
         self._build()
         self.reset()
@@ -314,22 +306,17 @@ class PID(Controller):
         import control as ct
         from scipy.optimize import brentq
 
-        m = check_positive("mass_nominal", mass_nominal, "kg")
-        phi = check_positive("force_constant_nominal", force_constant_nominal, "N/A")
-        Bn = check_nonnegative("B_nominal", B_nominal, "N s/m")
-        h = check_positive("period", period, "s")
-        fc = check_positive("crossover_hz", crossover_hz, "Hz")
+        m = positive("mass_nominal", mass_nominal, "kg")
+        phi = positive("force_constant_nominal", force_constant_nominal, "N/A")
+        Bn = nonnegative("B_nominal", B_nominal, "N s/m")
+        h = positive("period", period, "s")
+        fc = positive("crossover_hz", crossover_hz, "Hz")
         if fc >= 0.1 / h:
             raise ValueError(f"crossover_hz must be below a tenth of the sampling frequency "
                              f"({0.1 / h:g} Hz), got {crossover_hz!r}")
-        pm = check_positive("phase_margin_deg", phase_margin_deg, "deg")
-        if pm >= 90.0:
-            raise ValueError(f"phase_margin_deg must be in (0, 90) deg, got {phase_margin_deg!r}")
-        r_i = check_positive("integral_ratio", integral_ratio)
-        r_f = check_positive("filter_ratio", filter_ratio)
-        if r_i <= 1.0 or r_f <= 1.0:
-            raise ValueError(f"integral_ratio and filter_ratio must be > 1, got "
-                             f"{integral_ratio!r}, {filter_ratio!r}")
+        pm = real("phase_margin_deg", phase_margin_deg, gt=0.0, lt=90.0, unit="deg")
+        r_i = real("integral_ratio", integral_ratio, gt=1.0)
+        r_f = real("filter_ratio", filter_ratio, gt=1.0)
         wc = 2.0 * math.pi * fc
         Ti = r_i / wc
         tau = 1.0 / (r_f * wc)
