@@ -14,11 +14,35 @@ import numpy as np
 import pytest
 
 import testbed as tb
+from _hand import sliding_curve
 from testbed import scenarios
 from testbed.scenarios import linear_paper, paper, rotary_paper
 
 RUN_KEYS = {"controller", "rms_error", "max_error", "rms_current", "saturated_fraction",
             "parameters_final", "parameters_ideal"}
+
+
+#: (axis kind, run) that does not track in a 3 s run: on the rotary axis the literal
+#: regressor (24) sits at the current limit (98.9 % of the periods in the 40 s study too)
+NOT_TRACKING = {("rotary", "backstepping-literal")}
+
+
+def ideal_current(study, t):
+    """The current the reference motion needs, A: ``(m x_d'' + F_ss(x_d')) / phi``.
+
+    By hand from the axis' true parameters (no testbed code): the LuGre
+    steady state ``sign(v) (fc + (fs - fc) exp(-(|v|/vs)^delta)) + B v`` at the
+    reference velocity and the reference acceleration of ``A sin(w t + p)``.
+    """
+    P = study.parameters
+    A, w, ph = study.sine
+    v = A * w * np.cos(w * t + ph)
+    a = -A * w * w * np.sin(w * t + ph)
+    return (P["mass"] * a + sliding_curve(P, v)) / P["force_constant"]
+
+
+def _rms(a):
+    return float(np.sqrt(np.mean(a * a)))
 
 
 def _check_summary(out, module, axis_kind, study):
@@ -27,6 +51,7 @@ def _check_summary(out, module, axis_kind, study):
     assert s["axis"] == axis_kind
     assert s["units"]["error"] == study.unit and s["units"]["current"] == "A"
     assert set(s["runs"]) == set(paper.RUN_ORDER)
+    lim = study.parameters["current_limit"]
     for name, r in s["runs"].items():
         assert RUN_KEYS <= set(r), name
         assert r["diverged"] is None, name
@@ -34,9 +59,28 @@ def _check_summary(out, module, axis_kind, study):
         # holds the end of the start transient (~2 s), so only boundedness is checked:
         # below the reference amplitude (the start error is 0.71 of it), above 0
         assert 0.0 < r["rms_error"] <= r["max_error"] < study.sine[0], name
-        assert 0.0 < r["rms_current"] <= study.parameters["current_limit"], name
-        assert 0.0 <= r["saturated_fraction"] <= 1.0, name
-        assert (out / f"{name}.npz").is_file(), name
+        # the summary's figures are those of the run's own arrays over t >= settle_s,
+        # recomputed here from the .npz by their definitions
+        with np.load(out / f"{name}.npz") as z:
+            t, cur, cmd, sat = z["t"], z["current"], z["command"], z["saturated"]
+        w = t >= s["settle_s"]
+        assert r["rms_current"] == pytest.approx(_rms(cur[w]), rel=1e-12), name
+        at_limit = sat | (np.abs(cmd) >= lim * (1.0 - 1e-12))    # drive or controller clip
+        assert r["saturated_fraction"] == pytest.approx(np.mean(at_limit[w]), abs=1e-15), name
+        assert r["saturated_fraction_whole_run"] == pytest.approx(np.mean(at_limit),
+                                                                  abs=1e-15), name
+        # the controllers clip their own command at the limit: the drive never has to
+        assert not sat.any() and np.max(np.abs(cmd)) <= lim, name
+        if (axis_kind, name) in NOT_TRACKING:
+            continue
+        # after the transient (t >= 2.5 s, no velocity reversal in [2.5, 3] s on either
+        # axis) every controller delivers the current the reference motion needs,
+        # computed by hand: within 5 %, the size of what the hand formula leaves out
+        # (force ripple, ~0.11 N RMS on the stage; velocity-quantisation noise, ~k2 q/h
+        # / sqrt(6) = 33 mA RMS on the stage, adding in quadrature; the error motion)
+        late = t >= 2.5
+        assert _rms(cur[late]) == pytest.approx(_rms(ideal_current(study, t[late])),
+                                                rel=0.05), name
     for name in ("pid", "pid-fuzzy-ff"):
         assert s["runs"][name]["crossover_hz"] > 0.0
         assert 0.0 < s["runs"][name]["phase_margin_deg"] < 90.0
@@ -121,8 +165,10 @@ def test_backstepping_fuzzy_10s_bound(linear_out):
     assert run.diverged is None
     # the issue's bound (max error <= 10 um after settling); measured ~4 um
     assert m["max_error"] <= 10e-6
-    # the current never exceeds the 1 A limit (the start saturates; exact clip)
-    assert np.max(np.abs(run.current)) <= study.parameters["current_limit"]
+    # the start saturates: the controller clips its own command at the 1 A limit, so
+    # the drive never clips (its flag stays False) and the command reaches the limit
+    lim = study.parameters["current_limit"]
+    assert not run.saturated.any() and np.max(np.abs(run.command)) == lim
     # adaptation converges: A* of the run within 5 % after 10 s (measured ~1-2 %)
     assert np.allclose(m["parameters_final"], m["parameters_ideal"], rtol=0.05)
     # the PID is designed at the backstepping loop's crossover: ~58 Hz on the stage

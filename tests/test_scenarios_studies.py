@@ -1,9 +1,14 @@
 """friction-drift and model-accuracy end to end (short, headless)."""
 
 import json
+import math
 
+import numpy as np
 import pytest
 
+import testbed as tb
+from _hand import sliding_curve
+from testbed.parameters import LINEAR_STAGE
 from testbed.scenarios import friction_drift, load, model_accuracy
 
 RUN_KEYS = {"controller", "rms_error", "max_error", "rms_current", "saturated_fraction",
@@ -39,20 +44,53 @@ def test_friction_drift_end_to_end(tmp_path):
     assert s["runs"]["adaptive"]["friction_updates"] >= 200     # 2 s ramp / 10 ms
 
 
+def _rms(a):
+    return float(np.sqrt(np.mean(np.square(a))))
+
+
 def test_model_accuracy_end_to_end_with_plots(tmp_path):
+    # 3 s with the window after 2 s: past the start saturation (~1.7 s on the stage),
+    # so the current in the window is the unclipped control law (30)
     out = tmp_path / "ma"
-    s = model_accuracy.main(["--out", str(out), "--duration", "2", "--settle", "1",
+    s = model_accuracy.main(["--out", str(out), "--duration", "3", "--settle", "2",
                              "--deltas", "1,0.1"])
     disk = json.loads((out / "summary.json").read_text())
     assert disk["scenario"] == "model-accuracy" and disk["axis"] == "linear"
     assert set(disk["runs"]) == {"exact", "delta=1", "delta=0.1", "none"}
+    A0 = np.asarray(disk["backstepping"]["initial"])
+    k2 = disk["backstepping"]["k2"]
+    q, h = LINEAR_STAGE["encoder_resolution"], LINEAR_STAGE["control_period"]
     for name, rec in disk["runs"].items():
         assert RUN_KEYS <= set(rec), name
-        for key in ("model_rms_error", "rms_correction", "rms_adaptive_part",
-                    "rms_feedback_part", "rms_current_hf"):
-            assert rec[key] is not None and rec[key] >= 0.0, (name, key)
+        with np.load(out / f"{name}.npz") as z:
+            run = {k: z[k] for k in ("t", "v_ref", "command", "regressor", "current")}
+        w = run["t"] >= disk["settle_s"]
+        assert np.max(np.abs(run["command"][w])) < LINEAR_STAGE["current_limit"], name
+        # the control law (30): i = A_hat^T xi + k2 e2 + e1, so the correction the
+        # controller adds to the model as identified is i - A0^T xi.  (The study's
+        # adaptive part uses the estimates after each update, one adaptation step of
+        # 1 ms later than the command's: < 1 % on the RMS.)
+        corr = run["command"] - run["regressor"] @ A0
+        assert rec["rms_correction"] == pytest.approx(_rms(corr[w]), rel=0.01), name
+        # the current's part above 5 Hz is at least the velocity-quantisation noise the
+        # law feeds through k2 (uniform encoder errors: k2 q / (h sqrt 6) = 33 mA RMS,
+        # white up to 500 Hz; half of it as the floor) and at most that noise's peak
+        # k2 q / h plus the force ripple's 0.2 N / phi
+        noise = k2 * q / (h * math.sqrt(6.0))
+        assert 0.5 * noise < rec["rms_current_hf"] < k2 * q / h + 0.2 / 12.0, name
+        # the model's error against the true sliding curve, by hand, over the window
+        model = None
+        if name.startswith("delta="):
+            model = tb.FuzzyFrictionModel.from_json(
+                (out / f"fuzzy_{name.replace('=', '_')}.json").read_text())
+        v = run["v_ref"][w]
+        f = (np.zeros_like(v) if name == "none" else sliding_curve(LINEAR_STAGE, v) if name == "exact"
+             else np.array([model(float(u)) for u in v]))
+        e = f - sliding_curve(LINEAR_STAGE, v)
+        assert rec["model_rms_error"] == pytest.approx(_rms(e), rel=1e-9, abs=1e-9), name
+        assert rec["model_max_error"] == pytest.approx(np.max(np.abs(e)), rel=1e-9,
+                                                       abs=1e-9), name
     assert disk["runs"]["exact"]["model_rms_error"] == 0.0
-    # no model is the least accurate one: its error is the whole sliding friction (~2 N)
-    assert s["runs"]["none"]["model_rms_error"] > 1.0
     assert "rms_correction" in disk["claim"]
     assert (out / "model_accuracy.png").stat().st_size > 10_000
+    assert s["runs"]["none"]["structure"] == "2"

@@ -5,6 +5,7 @@ import os
 import sys
 from pathlib import Path
 
+import control as ct
 import numpy as np
 import pytest
 
@@ -36,18 +37,78 @@ def bs_run():
     return tb.simulate(axis, c, REF, 10.0, settle=5.0), c, axis
 
 
+def _sampled_loop(feedback, m_o):
+    """The sampled error loop: ``m_o e'' = w - i_fb`` with ``i_fb`` held over each period.
+
+    ``feedback`` is a discrete python-control system from the error e (m) to
+    the feedback current (A); returns the closed loop from the disturbance
+    current w (A, held over a period) to e (m): the plant ``1 / (m_o s^2)``
+    sampled with a zero-order hold (python-control) in negative feedback.
+    """
+    plant = ct.sample_system(ct.tf([1.0], [m_o, 0.0, 0.0]), H, method="zoh")
+    return ct.feedback(plant, feedback)
+
+
+def _l1(G, n=3000):
+    """l1 norm of the pulse response of a discrete system (m per A)."""
+    u = np.zeros(n)
+    u[0] = 1.0
+    return float(np.sum(np.abs(ct.forced_response(G, T=np.arange(n) * H, U=u).outputs)))
+
+
+def _prediction(run, G, w, t0=2.0):
+    """The linear loop's error driven by the recorded disturbance w from ``t0`` (after the
+    start saturation; the zero initial state is forgotten within ~50 ms)."""
+    k0 = int(round(t0 / H))
+    return k0, ct.forced_response(G, T=run.t[k0:] - run.t[k0], U=w[k0:]).outputs
+
+
 def test_backstepping_paper_sine_tracks(bs_run):
+    """The error is what the error dynamics of eq (30) make of the recorded disturbance.
+
+    With ``e1 = x_ref - x`` and the true ``m_o = m / phi``, eq (1) and the control
+    law (30) with the desired regressor give ``m_o e1'' + k2 e1' + (k1 k2 + 1) e1 =
+    w`` with ``w = D - D_hat - k2 (v - v_est) - (k1 k2 + 1) (x - x_meas)``: the
+    model error (D of eq (25) against D_hat = A_hat^T xi) plus the encoder's and the
+    velocity estimate's errors, all recorded by the run.  So (i) the recorded error
+    must be python-control's sampled loop driven by w, and (ii) |e1| <= ||g||_1 max|w|
+    and RMS(e1) <= ||g||_1 RMS(w) (Young's inequality), g the loop's pulse response.
+    """
     run, c, axis = bs_run
     m = run.metrics()
     assert run.diverged is None
-    # measured ~0.8 um RMS / ~4 um max (the encoder is 1 um): 5 um leaves a 6x margin
-    assert m["rms_error"] < 5e-6
-    assert m["max_error"] < 20e-6
-    assert np.max(np.abs(run.current)) <= P["current_limit"]
-    # the start (x = 0 against x_d(0) = 0.28 m) saturates (the controller clips at
-    # its limit, so the drive never does): adaptation must cope
+    m_o = axis.mass / axis.force_constant
+    k1, k2 = c.k1, c.k2
+    # D_hat at t_k used the estimates after the update at t_(k-1)
+    d_hat = np.r_[0.0, np.einsum("ij,ij->i", run.regressor[1:], run.parameters[:-1])]
+    w = (run.D_true - d_hat - k2 * (run.v - run.v_est)
+         - (k1 * k2 + 1.0) * (run.x - run.x_meas))
+    # the feedback k2 e1' + (k1 k2 + 1) e1 on the sampled state: a state-space loop
+    plant = ct.sample_system(ct.ss([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0 / m_o]],
+                                   [[1.0, 0.0]], [[0.0]]), H, method="zoh")
+    A_cl = plant.A - plant.B @ np.array([[k1 * k2 + 1.0, k2]])
+    G = ct.ss(A_cl, plant.B, [[1.0, 0.0]], [[0.0]], H)
+    k0, e_pred = _prediction(run, G, w)
+    win = run.t[k0:] >= run.settle
+    e = run.error[k0:][win]
+    # (i) measured mismatch 10 % (the disturbance is sampled once a period, the plant
+    # integrates it: LuGre's fast friction changes near the reversals)
+    assert _rms(e - e_pred[win]) < 0.15 * _rms(e)
+    # (ii) the bounds, with the disturbance over the window
+    l1 = _l1(G)
+    assert l1 == pytest.approx(1.0 / (k1 * k2 + 1.0), rel=0.15)   # ~ the static gain
+    ww = w[run.t >= run.settle]
+    assert m["max_error"] <= l1 * np.max(np.abs(ww))
+    assert m["rms_error"] <= l1 * _rms(ww)
+    # the start (x = 0 against x_d(0) = 0.28 m) saturates: the controller clips at
+    # its limit (so the drive never does) and adaptation must cope
+    assert not run.saturated.any() and np.max(np.abs(run.command)) == P["current_limit"]
     clipped = np.abs(run.command) >= P["current_limit"]
     assert clipped[:1000].any() and not clipped[run.t >= 5.0].any()
+
+
+def _rms(a):
+    return float(np.sqrt(np.mean(np.square(a))))
 
 
 def test_ideal_parameters_are_the_physical_ones(bs_run):
@@ -79,20 +140,43 @@ def test_adaptation_frozen_while_saturated(bs_run):
     assert np.any(par[1:][~sat_prev] != par[:-1][~sat_prev])
 
 
-def test_pid_designed_is_bounded():
-    for ff in (None, STRIBECK):
-        axis = tb.LinearStage()
-        axis.reset()
-        pid = tb.PID.design(P["mass_nominal"], P["force_constant_nominal"], P["B"],
-                            crossover_hz=40.0, period=H, output_limit=P["current_limit"],
-                            feedforward=ff)
-        run = tb.simulate(axis, pid, REF, 10.0, settle=5.0)
-        m = run.metrics()
-        assert run.diverged is None and run.parameters is None
-        assert m["parameters_ideal"] is None
-        # measured ~5 um (no model) / ~2 um (with feedforward) RMS: bounded, not tight
-        assert m["rms_error"] < 30e-6
-        assert m["max_error"] < 200e-6
+@pytest.mark.parametrize("ff", [None, STRIBECK], ids=["no-feedforward", "feedforward"])
+def test_pid_error_is_the_sampled_loop_response(ff):
+    """The PID's error is what python-control's model of the sampled loop predicts.
+
+    ``m_o e'' = D - ff - C{x - x_meas} - C{e}`` with ``D = (m x_ref'' + F) / phi``
+    (true m, phi and the recorded friction F), ``ff`` the feedforward current and
+    ``C`` the PID rebuilt from its design report (Tustin, as the controller).  The
+    error driven by that disturbance through the sampled loop must match the
+    recorded one, and obey ``|e| <= ||g||_1 max|w|``.
+    """
+    axis = tb.LinearStage()
+    axis.reset()
+    pid = tb.PID.design(P["mass_nominal"], P["force_constant_nominal"], P["B"],
+                        crossover_hz=40.0, period=H, output_limit=P["current_limit"],
+                        feedforward=ff)
+    run = tb.simulate(axis, pid, REF, 10.0, settle=5.0)
+    m = run.metrics()
+    assert run.diverged is None and run.parameters is None
+    assert m["parameters_ideal"] is None
+    rep = pid.design_report
+    kp, ki, kd, tau = (rep[k] for k in ("kp", "ki", "kd", "tau"))
+    C = ct.sample_system(ct.tf([kd + kp * tau, kp + ki * tau, ki], [tau, 1.0, 0.0]), H,
+                         method="tustin")
+    m_o = axis.mass / axis.force_constant
+    D = m_o * REF.evaluate(run.t).a + run.friction / axis.force_constant
+    i_ff = (np.zeros_like(run.t) if ff is None else
+            np.array([float(ff.steady_state(v)) for v in run.v_ref]) / P["force_constant_nominal"])
+    encoder = ct.forced_response(C, T=run.t, U=run.x - run.x_meas).outputs
+    w = D - i_ff - encoder
+    G = _sampled_loop(C, m_o)
+    k0, e_pred = _prediction(run, G, w)
+    win = run.t[k0:] >= run.settle
+    e = run.error[k0:][win]
+    # measured mismatch 3 % (no feedforward) / 7 % (feedforward): the disturbance is
+    # sampled once a period while the plant integrates the friction over it
+    assert _rms(e - e_pred[win]) < 0.15 * _rms(e)
+    assert m["max_error"] <= _l1(G) * np.max(np.abs(w[run.t >= run.settle]))
 
 
 def test_lyapunov_decreases_outside_ultimate_bound():
