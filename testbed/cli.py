@@ -13,6 +13,24 @@ __all__ = ["main"]
 
 
 def main(argv=None) -> int:
+    """The ``testbed`` command.
+
+    ``testbed list`` prints one line per scenario (name and description);
+    ``testbed run NAME [options]`` runs it (``testbed run NAME --help``: its
+    options) and writes its folder (:func:`testbed.scenarios.common.main_for`).
+
+    Parameters
+    ----------
+    argv : list of str or None
+        The arguments after ``testbed``; None: ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 2 for no command or an unknown scenario
+        (argparse exits with 2 on bad options, a scenario with a message on a
+        bad value).
+    """
     os.environ.setdefault("MPLBACKEND", "Agg")
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(prog="testbed", description=(

@@ -8,11 +8,24 @@ import time
 
 from ..output import new_run_dir, write_json
 
-__all__ = ["build_parser", "main_for", "print_table"]
+__all__ = ["build_parser", "main_for", "scenario_main", "print_table"]
 
 
 def build_parser(module) -> argparse.ArgumentParser:
-    """The scenario's argument parser: the common options plus its own."""
+    """The scenario's argument parser: the common options plus its own.
+
+    Parameters
+    ----------
+    module : module
+        A scenario module (``NAME``, ``DESCRIPTION``, ``DEFAULT_DURATION`` in
+        s, optionally ``add_arguments(parser)``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        ``--out``, ``--duration`` (s), ``--seed``, ``--no-plots`` and the
+        scenario's own options.
+    """
     ap = argparse.ArgumentParser(prog=f"testbed run {module.NAME}",
                                  description=module.DESCRIPTION)
     ap.add_argument("--out", default=None,
@@ -27,7 +40,25 @@ def build_parser(module) -> argparse.ArgumentParser:
 
 
 def main_for(module, argv=None) -> dict:
-    """Parse ``argv``, run the scenario, write ``summary.json``; return the summary."""
+    """Parse ``argv``, run the scenario, write ``summary.json``; return the summary.
+
+    Parameters
+    ----------
+    module : module
+        The scenario module (see :func:`build_parser`; ``run(args) -> dict``).
+    argv : list of str or None
+        Command-line arguments after ``testbed run NAME``; None: ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The summary, with ``scenario`` and ``wall_time_s`` (s) added.
+
+    Raises
+    ------
+    SystemExit
+        A bad option value, naming the option.
+    """
     args = build_parser(module).parse_args(argv)
     if not args.duration > 0:
         raise SystemExit(f"--duration must be > 0 s, got {args.duration}")
@@ -41,6 +72,26 @@ def main_for(module, argv=None) -> dict:
     write_json(args.out / "summary.json", summary)
     print(f"\nwrote {args.out}/summary.json ({summary['wall_time_s']:.1f} s wall)", file=sys.stderr)
     return summary
+
+
+def scenario_main(module_name: str):
+    """The ``main(argv=None)`` of the scenario module called ``module_name``.
+
+    Parameters
+    ----------
+    module_name : str
+        The module's ``__name__``.
+
+    Returns
+    -------
+    callable
+        ``main(argv=None) -> dict``: :func:`main_for` on that module.
+    """
+    def main(argv=None):
+        """Parse ``argv``, run the scenario, write ``summary.json``; returns the summary."""
+        return main_for(sys.modules[module_name], argv)
+
+    return main
 
 
 def print_table(rows, headers, floatfmt: str = ".4g", file=None) -> None:

@@ -46,7 +46,7 @@ from ..controllers import AdaptiveBackstepping
 from ..drift import FrictionDrift, lubricant_warming
 from ..output import save_figure, write_json
 from . import shared
-from .common import main_for, print_table
+from .common import print_table, scenario_main
 from .records import run_record
 from .shared import ScaledModel, log  # noqa: F401  (ScaledModel: the former name, re-exported)
 
@@ -151,6 +151,18 @@ def phase_metrics(run, edges):
 
 # ----------------------------------------------------------------------------- the study
 def run(args) -> dict:
+    """Identify the stage cold, run the four controllers under lubricant warming; write the outputs.
+
+    ``args`` holds the parsed options (the scenario protocol:
+    :mod:`testbed.scenarios`).
+
+    Returns
+    -------
+    dict
+        The summary (m, A, s), with ``runs`` (one
+        :func:`testbed.scenarios.records.run_record` per controller, plus its
+        phases and k tracking) and the drift schedule.
+    """
     study = shared.LINEAR
     out = args.out
     duration = float(args.duration)
@@ -297,8 +309,7 @@ def run(args) -> dict:
     return summary
 
 
-def main(argv=None):
-    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

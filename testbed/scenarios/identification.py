@@ -40,7 +40,7 @@ from ..identification import (DEFAULT_POLES, SpeedSweep, acquire,
                               calibrate_force_constant, fit_static)
 from ..observer import FrictionObserver
 from ..output import save_figure, write_json, write_npz
-from .common import main_for, print_table
+from .common import print_table, scenario_main
 
 NAME = "identification"
 DESCRIPTION = ("observer-based friction acquisition on a reference axis, static Stribeck fit "
@@ -58,6 +58,7 @@ _GRID = 400                          # velocity points per direction for rmse_vs
 
 
 def add_arguments(ap):
+    """Options: --axis, --samples, --outliers, --delta, --max-rules, --levels."""
     ap.add_argument("--axis", choices=sorted(AXES), default="linear",
                     help="reference axis (default linear)")
     ap.add_argument("--samples", type=int, default=300,
@@ -201,6 +202,17 @@ def identify(axis, *, duration, samples=300, outliers=0.0, seed=0, delta=None, m
 
 
 def run(args) -> dict:
+    """Calibrate, acquire, fit and build the fuzzy model on the ``--axis``; write the outputs.
+
+    ``args`` holds the parsed options (the scenario protocol:
+    :mod:`testbed.scenarios`).
+
+    Returns
+    -------
+    dict
+        The summary (SI units: m, m/s, N or rad, rad/s, N m), written to
+        ``summary.json`` by :func:`testbed.scenarios.common.main_for`.
+    """
     if args.samples < 10:
         raise SystemExit(f"--samples must be >= 10, got {args.samples}")
     if not 0.0 <= args.outliers < 0.5:
@@ -295,8 +307,7 @@ def run(args) -> dict:
     }
 
 
-def main(argv=None):
-    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ from ..controllers import AdaptiveBackstepping
 from ..fuzzy import build_fuzzy_model
 from ..output import save_figure, write_json
 from . import shared
-from .common import main_for, print_table
+from .common import print_table, scenario_main
 from .records import run_record
 from .shared import log
 
@@ -146,6 +146,18 @@ def _spearman(x, y):
 
 
 def run(args) -> dict:
+    """Identify the stage, build the fuzzy models, run backstepping with each; write the outputs.
+
+    ``args`` holds the parsed options (the scenario protocol:
+    :mod:`testbed.scenarios`).
+
+    Returns
+    -------
+    dict
+        The summary (m, A, N, s), with ``runs`` (one
+        :func:`testbed.scenarios.records.run_record` per model, plus the
+        model's accuracy and :func:`signal_metrics`) and ``claim``.
+    """
     study = shared.LINEAR
     out = args.out
     duration = float(args.duration)
@@ -267,8 +279,7 @@ def run(args) -> dict:
     return summary
 
 
-def main(argv=None):
-    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

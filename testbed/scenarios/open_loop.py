@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import plant
 from ..output import save_figure, write_npz
-from .common import main_for, print_table
+from .common import print_table, scenario_main
 
 NAME = "open-loop"
 DESCRIPTION = ("both reference plants under an open-loop sinusoidal current: "
@@ -30,7 +30,29 @@ PROFILES = {
 
 
 def simulate_open_loop(axis, amplitude, frequency, duration):
-    """Step ``axis`` under ``amplitude sin(2 pi frequency t)`` A; return arrays."""
+    """Step ``axis`` from rest under the current ``amplitude sin(2 pi frequency t)``.
+
+    The current of period k is sampled at ``t = k * control_period`` and held
+    over the period.
+
+    Parameters
+    ----------
+    axis : testbed.Axis
+        Reset here (``axis.reset()``).
+    amplitude : float
+        Current amplitude, A.
+    frequency : float
+        Hz.
+    duration : float
+        s; ``round(duration / control_period)`` periods.
+
+    Returns
+    -------
+    dict of str -> ndarray
+        After each period: ``t`` (s), ``current`` (A, applied), ``x``,
+        ``x_meas`` (m or rad, true and encoder), ``v``, ``v_est`` (m/s or
+        rad/s, true and estimated), ``friction`` (N or N m).
+    """
     n = int(round(duration / axis.control_period))
     out = {k: np.empty(n) for k in ("t", "current", "x", "v", "x_meas", "v_est", "friction")}
     axis.reset()
@@ -49,6 +71,18 @@ def simulate_open_loop(axis, amplitude, frequency, duration):
 
 
 def run(args) -> dict:
+    """Drive both reference plants open loop; write their arrays (and the figure).
+
+    ``args`` holds the parsed options (the scenario protocol:
+    :mod:`testbed.scenarios`).
+
+    Returns
+    -------
+    dict
+        Per axis: the current amplitude (A) and frequency (Hz), the largest
+        position, velocity and friction force, and the fraction of periods
+        below the stuck speed (1e-4 m/s; 1e-3 rad/s).
+    """
     results, profiles, rows = {}, {}, []
     for name, (cls, amp, freq, units) in PROFILES.items():
         axis = cls(seed=args.seed)
@@ -76,8 +110,7 @@ def run(args) -> dict:
     }
 
 
-def main(argv=None):
-    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

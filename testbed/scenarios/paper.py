@@ -53,7 +53,7 @@ import numpy as np
 
 from ..controllers import AdaptiveBackstepping, backstepping_bandwidth
 from ..output import save_figure, write_json, write_npz
-from .common import main_for, print_table
+from .common import print_table, scenario_main
 from .records import run_record
 from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loop, design_pid,
                      identify, log, settle_window)
@@ -293,14 +293,8 @@ def entry_points(study: AxisStudy, name: str, module_name: str):
     -------
     run, main : callable
     """
-    import sys
-
     def run(args) -> dict:
         """Run the study (see :func:`run_study`); returns the summary."""
         return run_study(study, args, name)
 
-    def main(argv=None):
-        """Parse ``argv``, run the study, write ``summary.json``; returns the summary."""
-        return main_for(sys.modules[module_name], argv)
-
-    return run, main
+    return run, scenario_main(module_name)

@@ -77,13 +77,16 @@ class AxisStudy:
 
     @property
     def encoder_resolution(self):
+        """The axis' encoder step, m (rad)."""
         return float(self.parameters["encoder_resolution"])
 
     def reference(self):
+        """The study's reference :class:`testbed.Sine` (m or rad)."""
         a, w, ph = self.sine
         return Sine(a, w, ph)
 
     def new_axis(self, seed=0):
+        """A new reference axis (``axis_class(seed=seed)``)."""
         return self.axis_class(seed=seed)
 
 
