@@ -33,13 +33,14 @@ import math
 import numpy as np
 
 from .. import plant
+from ..curves import model_curve
 from ..friction import FrictionSum
 from ..fuzzy import build_fuzzy_model
 from ..identification import (DEFAULT_POLES, SpeedSweep, acquire,
                               calibrate_force_constant, fit_static)
 from ..observer import FrictionObserver
 from ..output import save_figure, write_json, write_npz
-from .common import main_for, print_table
+from .common import print_table, scenario_main
 
 NAME = "identification"
 DESCRIPTION = ("observer-based friction acquisition on a reference axis, static Stribeck fit "
@@ -57,6 +58,7 @@ _GRID = 400                          # velocity points per direction for rmse_vs
 
 
 def add_arguments(ap):
+    """Options: --axis, --samples, --outliers, --delta, --max-rules, --levels."""
     ap.add_argument("--axis", choices=sorted(AXES), default="linear",
                     help="reference axis (default linear)")
     ap.add_argument("--samples", type=int, default=300,
@@ -151,22 +153,13 @@ def true_static(law):
     raise ValueError(f"law {law!r} has no Coulomb level fc")
 
 
-def model_curve(model, v, x_range=None):
-    """The model's velocity characteristic: ``predict(v)``, or, if position is an
-    input, ``predict(v, x)`` averaged over 101 positions uniform in ``x_range``."""
-    if len(model.inputs) == 1:
-        return model.predict(v)
-    xs = np.linspace(x_range[0], x_range[1], 101)
-    return np.mean([model.predict(v, np.full_like(v, xx)) for xx in xs], axis=0)
-
-
 def rmse_vs_true(model, law, data):
     """RMS difference between the model and the true steady-state friction.
 
     Per direction, on 400 velocities uniform over the data's velocity range
     in that direction; the truth is ``law.steady_state(v)`` without position,
     i.e. the sliding curve without ripple (a position-dependent model is
-    averaged over the data's positions, :func:`model_curve`).
+    averaged over the data's positions, :func:`testbed.curves.model_curve`).
 
     Returns
     -------
@@ -209,6 +202,17 @@ def identify(axis, *, duration, samples=300, outliers=0.0, seed=0, delta=None, m
 
 
 def run(args) -> dict:
+    """Calibrate, acquire, fit and build the fuzzy model on the ``--axis``; write the outputs.
+
+    ``args`` holds the parsed options (the scenario protocol:
+    :mod:`testbed.scenarios`).
+
+    Returns
+    -------
+    dict
+        The summary (SI units: m, m/s, N or rad, rad/s, N m), written to
+        ``summary.json`` by :func:`testbed.scenarios.common.main_for`.
+    """
     if args.samples < 10:
         raise SystemExit(f"--samples must be >= 10, got {args.samples}")
     if not 0.0 <= args.outliers < 0.5:
@@ -303,9 +307,7 @@ def run(args) -> dict:
     }
 
 
-
-def main(argv=None):
-    return main_for(__import__(__name__, fromlist=["NAME"]), argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":
