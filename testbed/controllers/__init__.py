@@ -9,4 +9,4 @@ from .backstepping import AdaptiveBackstepping, backstepping_bandwidth
 from .pid import PID
 from .velocity import VelocityLoop
 
-__all__ = ["Controller", "AdaptiveBackstepping", "PID", "backstepping_bandwidth"]
+__all__ = ["Controller", "AdaptiveBackstepping", "PID", "VelocityLoop", "backstepping_bandwidth"]

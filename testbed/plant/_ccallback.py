@@ -13,9 +13,9 @@ from numba import carray, cfunc, types
 from numba.extending import intrinsic
 
 from ..friction.kernel import law_force
-from .compiled import _REGISTRY, _SYMBOL, HEADER_SIZE, MAX_SLOTS
+from ._registry import HEADER_SIZE, MAX_SLOTS, REGISTRY, SYMBOL
 
-ll.add_symbol(_SYMBOL, _REGISTRY.ctypes.data)
+ll.add_symbol(SYMBOL, REGISTRY.ctypes.data)
 
 _REG_SIZE = 1 + 2 * MAX_SLOTS
 
@@ -27,9 +27,9 @@ def _registry(typingctx):
     def codegen(context, builder, signature, args):
         mod = builder.module
         try:
-            g = mod.get_global(_SYMBOL)
+            g = mod.get_global(SYMBOL)
         except KeyError:
-            g = ir.GlobalVariable(mod, ir.IntType(64), name=_SYMBOL)
+            g = ir.GlobalVariable(mod, ir.IntType(64), name=SYMBOL)
             g.linkage = "external"
         return builder.bitcast(g, ir.IntType(64).as_pointer())
     return sig, codegen

@@ -38,17 +38,8 @@ import numpy as np
 
 __all__ = ["CompiledLane", "callback_pointer", "compile_time", "installed"]
 
-#: Registry slots: ``reg[0]`` is the number of slots in use (high-water mark),
-#: then ``(mjData address, header address)`` pairs; a freed slot has address 0.
-MAX_SLOTS = 4096
-_REGISTRY = np.zeros(1 + 2 * MAX_SLOTS, dtype=np.int64)
-_SYMBOL = "testbed_passive_registry_v1"
-
-#: Header of a registered simulation (int64): armed flag, number of axes,
-#: addresses of qpos, qvel, qfrc_passive, params (n, P), state (n, S), io (n, 4),
-#: and the row lengths P and S.
-ARMED, NAXES, QPOS, QVEL, QFRC, PARAMS, STATE, IO, PLEN, SLEN = range(10)
-HEADER_SIZE = 10
+from ._registry import (ARMED, HEADER_SIZE, IO, MAX_SLOTS, NAXES, PARAMS, PLEN, QFRC,  # noqa: F401
+                        QPOS, QVEL, REGISTRY as _REGISTRY, SLEN, STATE)
 
 _lock = threading.Lock()
 _free: list = []
