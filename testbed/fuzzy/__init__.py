@@ -24,6 +24,9 @@ to the inactive direction are zero.
 
 :func:`build_fuzzy_model` runs the whole pipeline in one call.
 
+The fitted model leaves Python as JSON (``model.save(path)``,
+``FuzzyFrictionModel.load(path)``).
+
 Modules, one job each:
 
 ======================  =====================================================
@@ -35,7 +38,8 @@ Modules, one job each:
 :mod:`.pipeline`        data -> trained rule sets (the steps above in order)
 :mod:`.estimator`       scikit-learn conventions, :class:`NotFittedError`
 :mod:`.model`           :class:`FuzzyFrictionModel`, :func:`build_fuzzy_model`
-:mod:`.persistence`     exact JSON round trip
+:mod:`.persistence`     exact JSON round trip, JSON files (atomic writes)
+:mod:`.modelio`         the model's ``to_json``/``from_json``/``save``/``load``
 ======================  =====================================================
 """
 

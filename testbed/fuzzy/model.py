@@ -4,7 +4,8 @@
 training) and keeps the fitted state; ``predict``, ``zeta`` and
 ``zeta_scalar`` evaluate it, each with a scalar path for 1 kHz control loops.
 The estimator follows scikit-learn's conventions: ``__init__`` only stores the
-hyperparameters, ``fit`` checks them, learned attributes end in ``_``.
+hyperparameters, ``fit`` checks them, learned attributes end in ``_``.  JSON text
+and files come from :class:`.modelio.ModelIO`.
 """
 
 from __future__ import annotations
@@ -12,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..validation import choice, integer, nonnegative, positive, real
-from . import persistence
 from .estimator import Estimator, learned
 from .llp import APPROXIMATIONS
+from .modelio import ModelIO
 from .pipeline import fit_rule_sets
 from .rules import arrange, design, fill_zeta, offsets, scalar_output, scalar_table, theta_of
 from .sifm import as_data
@@ -32,7 +33,7 @@ def _flat(v, x):
     return va, xa, shape
 
 
-class FuzzyFrictionModel(Estimator):
+class FuzzyFrictionModel(ModelIO, Estimator):
     """TSK fuzzy friction model, eqs (15)-(18), built from LLPs and trained.
 
     Rules ``IF v IS mu_j THEN F_j = p1_j v + p0_j`` with generalised-bell
@@ -394,36 +395,6 @@ class FuzzyFrictionModel(Estimator):
                 raise ValueError("x is required: this model uses position")
             fill_zeta(self._posn_, float(x), out, self._offsets_[("position", 0)])
         return out
-
-    # ------------------------------------------------------------------ persistence
-    def to_json(self):
-        """Serialise the fitted model to a JSON string (exact round trip).
-
-        Floats are written with ``repr`` (shortest exact form), so
-        :meth:`from_json` gives a model whose predictions are identical bit
-        for bit.  Action curves and LLPs are not stored.
-
-        Returns
-        -------
-        str
-        """
-        self._check_fitted()
-        return persistence.to_json(self)
-
-    @classmethod
-    def from_json(cls, text):
-        """Rebuild a fitted model from :meth:`to_json` output.
-
-        Parameters
-        ----------
-        text : str
-            JSON text.
-
-        Returns
-        -------
-        FuzzyFrictionModel
-        """
-        return persistence.from_json(cls, text)
 
 
 def build_fuzzy_model(data, delta=None, **kw):

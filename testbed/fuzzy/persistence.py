@@ -8,11 +8,14 @@ training history are not stored.
 from __future__ import annotations
 
 import json
+import os
+from pathlib import Path
 
+from ..output import atomic_path
 from .rules import RuleSet
 from .sifm import Relevance
 
-__all__ = ["to_json", "from_json"]
+__all__ = ["to_json", "from_json", "save", "load", "as_path"]
 
 _FORMAT = "testbed.FuzzyFrictionModel"
 _VERSION = 1
@@ -30,23 +33,44 @@ def to_json(model):
     })
 
 
-def from_json(cls, text):
+_FILE_HINT = "from_json takes JSON text; to read a file use FuzzyFrictionModel.load(path)"
+
+
+def as_path(name, value):
+    """``value`` (a str or os.PathLike) as a :class:`~pathlib.Path`; TypeError naming ``name``."""
+    if isinstance(value, (str, os.PathLike)) and not isinstance(value, bytes):
+        return Path(value)
+    raise TypeError(f"{name} must be a str or os.PathLike (a file name), got {value!r} "
+                    f"({type(value).__name__})")
+
+
+def from_json(cls, text, source="text"):
     """A fitted ``cls`` rebuilt from :func:`to_json` output.
 
     The stored hyperparameters are checked as :meth:`FuzzyFrictionModel.fit`
-    checks them.
+    checks them.  ``source`` names the text in messages (``"text"``, or the
+    file :func:`load` read).
 
     Raises
     ------
+    TypeError
+        ``text`` is not a str (a path object, for example).
     ValueError
-        Not JSON, not a model document, another version, or bad hyperparameters.
+        Not JSON (a file name, for example), not a model document, another
+        version, or bad hyperparameters.
     """
+    if isinstance(text, os.PathLike):
+        raise TypeError(f"{_FILE_HINT}, got the path {os.fspath(text)!r}")
+    if not isinstance(text, (str, bytes, bytearray)):
+        raise TypeError(f"text must be a str of JSON text, got {text!r} ({type(text).__name__})")
     try:
         d = json.loads(text)
-    except (TypeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"text is not valid JSON: {exc}") from exc
+    except json.JSONDecodeError as exc:
+        if source == "text" and text.lstrip()[:1] not in ("{", b"{"):
+            raise ValueError(f"{_FILE_HINT}; got {text[:80]!r}, which is not JSON") from exc
+        raise ValueError(f"{source} is not valid JSON: {exc}") from exc
     if not isinstance(d, dict) or d.get("format") != _FORMAT:
-        raise ValueError("text is not a FuzzyFrictionModel JSON document")
+        raise ValueError(f"{source} is not a FuzzyFrictionModel JSON document")
     if d.get("version") != _VERSION:
         raise ValueError(f"unsupported version {d.get('version')!r}, expected {_VERSION}")
     model = cls(**d["params"])
@@ -61,3 +85,18 @@ def from_json(cls, text):
     model.validation_error_ = d["validation_error"]
     model._install([RuleSet.from_dict(b) for b in d["blocks"]], tuple(d["inputs"]))
     return model
+
+
+def save(model, path):
+    """Write :func:`to_json` of ``model`` to ``path`` atomically; returns the Path."""
+    path = as_path("path", path)
+    text = to_json(model)
+    with atomic_path(path, ".json") as tmp:
+        tmp.write_text(text + "\n")
+    return path
+
+
+def load(cls, path):
+    """The model in the file ``path`` (written by :func:`save`)."""
+    path = as_path("path", path)
+    return from_json(cls, path.read_text(), source=f"file {str(path)!r}")
