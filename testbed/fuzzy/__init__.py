@@ -25,7 +25,9 @@ to the inactive direction are zero.
 :func:`build_fuzzy_model` runs the whole pipeline in one call.
 
 The fitted model leaves Python as JSON (``model.save(path)``,
-``FuzzyFrictionModel.load(path)``).
+``FuzzyFrictionModel.load(path)``), as a MATLAB Fuzzy Logic Toolbox file
+(``model.to_fis(path)``, for ``readfis``/``evalfis`` and Simulink's Fuzzy
+Logic Controller block).
 
 Modules, one job each:
 
@@ -39,7 +41,8 @@ Modules, one job each:
 :mod:`.estimator`       scikit-learn conventions, :class:`NotFittedError`
 :mod:`.model`           :class:`FuzzyFrictionModel`, :func:`build_fuzzy_model`
 :mod:`.persistence`     exact JSON round trip, JSON files (atomic writes)
-:mod:`.modelio`         the model's ``to_json``/``from_json``/``save``/``load``
+:mod:`.fis`             MATLAB Fuzzy Logic Toolbox ``.fis`` export (Sugeno)
+:mod:`.modelio`         the model's ``to_json``/``save``/``load``/``to_fis``
 ======================  =====================================================
 """
 

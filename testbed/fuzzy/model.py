@@ -4,8 +4,8 @@
 training) and keeps the fitted state; ``predict``, ``zeta`` and
 ``zeta_scalar`` evaluate it, each with a scalar path for 1 kHz control loops.
 The estimator follows scikit-learn's conventions: ``__init__`` only stores the
-hyperparameters, ``fit`` checks them, learned attributes end in ``_``.  JSON text
-and files come from :class:`.modelio.ModelIO`.
+hyperparameters, ``fit`` checks them, learned attributes end in ``_``.  JSON,
+files and the ``.fis`` export come from :class:`.modelio.ModelIO`.
 """
 
 from __future__ import annotations

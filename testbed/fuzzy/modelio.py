@@ -1,18 +1,20 @@
-"""The fitted model outside Python: JSON text and files.
+"""The fitted model outside Python: JSON text and files, a MATLAB ``.fis`` file.
 
 :class:`ModelIO` is mixed into :class:`~testbed.fuzzy.FuzzyFrictionModel`;
-the work is done by :mod:`.persistence`.
+the work is done by :mod:`.persistence` (JSON) and :mod:`.fis` (the Fuzzy
+Logic Toolbox file).
 """
 
 from __future__ import annotations
 
 from . import persistence
+from .fis import write_fis
 
 __all__ = ["ModelIO"]
 
 
 class ModelIO:
-    """JSON round trip and JSON files of a fitted model."""
+    """JSON round trip, JSON files and ``.fis`` export of a fitted model."""
 
     def to_json(self):
         """Serialise the fitted model to a JSON string (exact round trip).
@@ -103,3 +105,74 @@ class ModelIO:
             The file is not a model document (the message names the file).
         """
         return persistence.load(cls, path)
+
+    def to_fis(self, path, velocity_range=None, position_range=None):
+        """Write the model as a MATLAB Fuzzy Logic Toolbox file (Sugeno ``.fis``), atomically.
+
+        ``fis = readfis("friction.fis")`` reads it in MATLAB (or GNU Octave's
+        fuzzy-logic-toolkit); the file is also what the Simulink *Fuzzy Logic
+        Controller* block takes.  Evaluate it with ``sign(v)`` as the last input:
+
+        * velocity-only model (``inputs == ("velocity",)``):
+          ``F = evalfis(fis, [v, sign(v)])``;
+        * with position (``inputs == ("position", "velocity")``):
+          ``F = evalfis(fis, [v, x, sign(v)])``
+
+        (``evalfis(fis, input)`` is the argument order since MATLAB R2018b;
+        before, ``evalfis(input, fis)``).  Rows of ``input`` are evaluated
+        one by one.  In Simulink, feed the block ``[v; sign(v)]`` (or
+        ``[v; x; sign(v)]``) through a Mux, with ``sign(v)`` from a Sign block.
+        ``F`` is the model's friction force, N or N m, equal to
+        :meth:`predict` ``(v)`` (or ``predict(v, x)``) to rounding, also at
+        ``v = 0`` where both give the sliding friction 0 (plus the position
+        term).  ``sign(v)`` must be exactly -1, 0 or 1: it switches between
+        the rule sets of the two directions.
+
+        The file has the inputs ``velocity`` (the bells of both directions,
+        ``gbellmf``), ``position`` (only if the model uses it) and
+        ``direction`` (three triangles that select the direction exactly),
+        one linear output ``friction`` and product AND with weighted-average
+        defuzzification.  The FIS and :meth:`predict` differ only where the
+        memberships underflow, at inputs more than about ``1e37`` membership
+        half widths from every centre; see :mod:`testbed.fuzzy.fis`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Destination, ending in ``.fis``; the file stem (letters, digits,
+            ``_``) becomes the FIS name.
+        velocity_range : (float, float), optional
+            ``Range`` of the velocity input, m/s or rad/s; default
+            ``[-vmax, vmax]`` with ``vmax`` the largest speed of the data the
+            model was fitted on.  MATLAB warns for inputs outside the range
+            (``evalfisOptions``: ``OutOfRangeInputValueMessage``), which with
+            the default flags extrapolation; give a wider range to silence it.
+        position_range : (float, float), optional
+            ``Range`` of the position input, m or rad; default the range of
+            the data the model was fitted on.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Raises
+        ------
+        ValueError
+            ``path`` does not end in ``.fis``, or a range is not increasing.
+
+        Examples
+        --------
+        >>> import numpy as np, pathlib, tempfile
+        >>> from testbed import FrictionData, build_fuzzy_model
+        >>> v = np.concatenate([-np.linspace(1, 0.01, 100), np.linspace(0.01, 1, 100)])
+        >>> m = build_fuzzy_model(FrictionData(np.zeros(200), v, np.sign(v) + 0.5 * v))
+        >>> path = m.to_fis(pathlib.Path(tempfile.mkdtemp()) / "friction.fis")
+        >>> lines = path.read_text().splitlines()
+        >>> lines[:3]
+        ['[System]', "Name='friction'", "Type='sugeno'"]
+        >>> [ln for ln in lines if ln.startswith("Name=")]
+        ["Name='friction'", "Name='velocity'", "Name='direction'", "Name='friction'"]
+        """
+        self._check_fitted()
+        return write_fis(self, path, velocity_range, position_range)
