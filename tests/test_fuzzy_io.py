@@ -1,4 +1,4 @@
-"""Tests of the fuzzy model outside Python: JSON files and the MATLAB ``.fis`` export.
+"""Tests of the fuzzy model outside Python: JSON files, the MATLAB ``.fis`` export, the figure.
 
 The ``.fis`` file is read back and evaluated by ``fis_reader`` (written from
 the format's documentation, not from the writer); its output must equal
@@ -246,3 +246,36 @@ def test_load_names_the_file(tmp_path):
         FuzzyFrictionModel.load(None)
     with pytest.raises(NotFittedError):
         FuzzyFrictionModel().save(tmp_path / "u.json")
+
+
+# ----------------------------------------------------------------------------- figure
+def test_plot_velocity_model(velocity_model, tmp_path):
+    d = make_data(0)
+    fig = velocity_model.plot(d)
+    ax = fig.axes[0]
+    assert len(fig.axes) == 1
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("velocity v [m/s]", "friction force F [N]")
+    assert ax.get_title().startswith("Fuzzy friction model: friction force against velocity")
+    labels = ax.get_legend_handles_labels()[1]
+    assert "measured data" in labels and "beyond the data (extrapolated)" in labels
+    fig.savefig(tmp_path / "v.png")
+    rot = velocity_model.plot(unit="rotary")
+    assert (rot.axes[0].get_xlabel(), rot.axes[0].get_ylabel()) == (
+        "velocity v [rad/s]", "friction torque F [N m]")
+    with pytest.raises(ValueError, match=r"unit must be one of 'linear', 'rotary', got 'SI'"):
+        velocity_model.plot(unit="SI")
+    with pytest.raises(NotFittedError):
+        FuzzyFrictionModel().plot()
+
+
+def test_plot_position_model_and_given_axes(position_model):
+    import matplotlib.pyplot as plt
+
+    d = make_data(9, ripple=1.0)
+    fig = position_model.plot(d)
+    assert len(fig.axes) == 2
+    assert fig.axes[1].get_xlabel() == "position x [m]"
+    assert sum(lab.startswith("x = ") for lab in fig.axes[0].get_legend_handles_labels()[1]) == 5
+    fig2, ax = plt.subplots()
+    assert position_model.plot(ax=ax) is fig2 and len(fig2.axes) == 1
+    plt.close("all")

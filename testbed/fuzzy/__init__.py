@@ -27,7 +27,7 @@ to the inactive direction are zero.
 The fitted model leaves Python as JSON (``model.save(path)``,
 ``FuzzyFrictionModel.load(path)``), as a MATLAB Fuzzy Logic Toolbox file
 (``model.to_fis(path)``, for ``readfis``/``evalfis`` and Simulink's Fuzzy
-Logic Controller block).
+Logic Controller block) and as a figure (``model.plot(data)``).
 
 Modules, one job each:
 
@@ -42,7 +42,8 @@ Modules, one job each:
 :mod:`.model`           :class:`FuzzyFrictionModel`, :func:`build_fuzzy_model`
 :mod:`.persistence`     exact JSON round trip, JSON files (atomic writes)
 :mod:`.fis`             MATLAB Fuzzy Logic Toolbox ``.fis`` export (Sugeno)
-:mod:`.modelio`         the model's ``to_json``/``save``/``load``/``to_fis``
+:mod:`.figure`          the model's figure (friction against velocity)
+:mod:`.modelio`         the model's ``to_json``/``save``/``load``/``to_fis``/``plot``
 ======================  =====================================================
 """
 

@@ -5,7 +5,7 @@ training) and keeps the fitted state; ``predict``, ``zeta`` and
 ``zeta_scalar`` evaluate it, each with a scalar path for 1 kHz control loops.
 The estimator follows scikit-learn's conventions: ``__init__`` only stores the
 hyperparameters, ``fit`` checks them, learned attributes end in ``_``.  JSON,
-files and the ``.fis`` export come from :class:`.modelio.ModelIO`.
+files, the ``.fis`` export and the figure come from :class:`.modelio.ModelIO`.
 """
 
 from __future__ import annotations

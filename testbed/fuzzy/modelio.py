@@ -1,8 +1,8 @@
-"""The fitted model outside Python: JSON text and files, a MATLAB ``.fis`` file.
+"""The fitted model outside Python: JSON text and files, a MATLAB ``.fis`` file, a figure.
 
 :class:`ModelIO` is mixed into :class:`~testbed.fuzzy.FuzzyFrictionModel`;
-the work is done by :mod:`.persistence` (JSON) and :mod:`.fis` (the Fuzzy
-Logic Toolbox file).
+the work is done by :mod:`.persistence` (JSON), :mod:`.fis` (the Fuzzy Logic
+Toolbox file) and :mod:`.figure` (matplotlib).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ __all__ = ["ModelIO"]
 
 
 class ModelIO:
-    """JSON round trip, JSON files and ``.fis`` export of a fitted model."""
+    """JSON round trip, files, ``.fis`` export and :meth:`plot` of a fitted model."""
 
     def to_json(self):
         """Serialise the fitted model to a JSON string (exact round trip).
@@ -176,3 +176,42 @@ class ModelIO:
         """
         self._check_fitted()
         return write_fis(self, path, velocity_range, position_range)
+
+    def plot(self, data=None, ax=None, unit="linear"):
+        """Draw the model's friction curve over velocity, both directions.
+
+        Solid over the velocities the model was fitted on, dashed beyond them
+        (extrapolation), with the measured points if ``data`` is given.  A
+        model that uses position gets its curve at five positions across the
+        data range (one colour each) and a second panel with the friction
+        against position at two speeds.
+
+        Parameters
+        ----------
+        data : FrictionData, optional
+            Measured triples to draw as points (N or N m).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw the velocity curve into; default a new figure (with
+            the position panel when position is an input).
+        unit : {"linear", "rotary"}, optional
+            Axis labels in m, m/s, N (linear axis) or rad, rad/s, N m (rotary).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure (save it with ``fig.savefig("model.png")``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from testbed import FrictionData, build_fuzzy_model
+        >>> v = np.concatenate([-np.linspace(1, 0.01, 100), np.linspace(0.01, 1, 100)])
+        >>> d = FrictionData(np.zeros(200), v, np.sign(v) + 0.5 * v)
+        >>> fig = build_fuzzy_model(d).plot(d)
+        >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
+        ('velocity v [m/s]', 'friction force F [N]')
+        """
+        from .figure import plot_model
+
+        self._check_fitted()
+        return plot_model(self, data, ax, unit)
