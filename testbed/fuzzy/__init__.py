@@ -24,6 +24,11 @@ to the inactive direction are zero.
 
 :func:`build_fuzzy_model` runs the whole pipeline in one call.
 
+The fitted model leaves Python as JSON (``model.save(path)``,
+``FuzzyFrictionModel.load(path)``), as a MATLAB Fuzzy Logic Toolbox file
+(``model.to_fis(path)``, for ``readfis``/``evalfis`` and Simulink's Fuzzy
+Logic Controller block) and as a figure (``model.plot(data)``).
+
 Modules, one job each:
 
 ======================  =====================================================
@@ -35,7 +40,10 @@ Modules, one job each:
 :mod:`.pipeline`        data -> trained rule sets (the steps above in order)
 :mod:`.estimator`       scikit-learn conventions, :class:`NotFittedError`
 :mod:`.model`           :class:`FuzzyFrictionModel`, :func:`build_fuzzy_model`
-:mod:`.persistence`     exact JSON round trip
+:mod:`.persistence`     exact JSON round trip, JSON files (atomic writes)
+:mod:`.fis`             MATLAB Fuzzy Logic Toolbox ``.fis`` export (Sugeno)
+:mod:`.figure`          the model's figure (friction against velocity)
+:mod:`.modelio`         the model's ``to_json``/``save``/``load``/``to_fis``/``plot``
 ======================  =====================================================
 """
 
