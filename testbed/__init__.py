@@ -9,6 +9,7 @@ from .plant import Axis, LinearStage, RotaryAxis, Sample, AxisBatch, BatchSample
 from .trajectories import Reference, Sine, Constant, PointToPoint
 from .controllers import Controller, AdaptiveBackstepping, PID
 from .simulate import simulate, Run
+from .batch_run import simulate_batch, BatchRun
 from .data import FrictionData
 from .fuzzy import (FuzzyFrictionModel, build_fuzzy_model, action_curve, relevance,
                     piecewise_linear, LLP, Relevance, NotFittedError)
@@ -28,7 +29,7 @@ __all__ = [
     # references
     "Reference", "Sine", "Constant", "PointToPoint",
     # controllers and the closed loop
-    "Controller", "AdaptiveBackstepping", "PID", "simulate", "Run",
+    "Controller", "AdaptiveBackstepping", "PID", "simulate", "Run", "simulate_batch", "BatchRun",
     # data, fuzzy model, observer, identification
     "FrictionData", "FuzzyFrictionModel", "build_fuzzy_model", "action_curve", "relevance",
     "piecewise_linear", "LLP", "Relevance", "NotFittedError",

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 from ..least_squares import least_squares
 from ..validation import choice, nonnegative, positive, vector
@@ -42,6 +43,15 @@ def _model_theta(model):
         if th is not None:
             return np.asarray(th, dtype=float).ravel()
     return None
+
+
+@register_jitable
+def dot(a, b, n):
+    """``sum_j a[j] b[j]`` for ``j < n``, summed in order (the same in every lane)."""
+    s = 0.0
+    for j in range(n):
+        s += a[j] * b[j]
+    return s
 
 
 class AdaptiveBackstepping(Controller):
@@ -154,11 +164,19 @@ class AdaptiveBackstepping(Controller):
         theta = None
         if structure == "2m+1":
             zeta = getattr(friction_model, "zeta", None)
+            zeta_scalar = getattr(friction_model, "zeta_scalar", None)
             theta = _model_theta(friction_model)
-            if not callable(zeta) or theta is None:
-                raise TypeError("structure='2m+1' needs a fuzzy friction_model with zeta(v) "
-                                f"and theta_ (or theta), got {type(friction_model).__name__}")
+            if not callable(zeta) or not callable(zeta_scalar) or theta is None:
+                raise TypeError("structure='2m+1' needs a fuzzy friction_model with zeta(v), "
+                                f"zeta_scalar(v, out=...) and theta_, got "
+                                f"{type(friction_model).__name__}")
+            if "position" in getattr(friction_model, "inputs", ()):
+                raise ValueError("structure='2m+1' needs a velocity-only friction_model (the "
+                                 "controller evaluates it at the velocity alone); this one "
+                                 "uses position")
             self._zeta = zeta
+            self._zeta_scalar = zeta_scalar
+            self._zbuf = np.zeros(theta.size)
             names = ("m_o",) + tuple(f"theta_{j}" for j in range(theta.size))
             default0 = np.concatenate([[self.m_oN], theta])
             sizes = np.concatenate([[self.m_oN],
@@ -306,10 +324,12 @@ class AdaptiveBackstepping(Controller):
             x1 = self.m_oN * vdd + (self._F(vf) / phiN if self._F is not None else 0.0)
             d_hat = self._a0 * x1
         else:
-            zl = np.asarray(self._zeta(vf), dtype=float).ravel()
+            # the scalar zeta path and a sequential dot product: the batch lane
+            # (controllers.batch) does the same operations for every axis
+            zl = self._zeta_scalar(vf, out=self._zbuf)
             self._zl = zl
             x1 = 0.0
-            d_hat = self._a0 * vdd + float(self._th @ zl) / phiN
+            d_hat = self._a0 * vdd + dot(self._th, zl, zl.size) / phiN
         i = d_hat + self.k2 * e2 + e1
 
         lim = self.current_limit

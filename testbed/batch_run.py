@@ -1,0 +1,335 @@
+"""The closed loop over a batch of plants: :func:`simulate_batch` -> :class:`BatchRun`.
+
+Each control period ``k`` (``t_k = k T``), for all axes at once::
+
+    ref = reference(t_k)
+    currents = controllers.update(samples, ref)     # vectorised where possible
+    samples = batch.step(currents)
+
+as :func:`testbed.simulate` does for one axis, so that axis ``i`` of the
+batch gives the run the single lane gives (bit for bit: ``tests/test_batch.py``).
+
+Memory: the figures of :meth:`testbed.Run.metrics` accumulate as the run
+goes (after the settle time); full arrays are kept only for the fields and
+axes asked for (``record``, ``record_axes``), every ``decimate``-th period.
+A 256-axis, 40 s run keeps a few hundred kilobytes of accumulators.
+
+An axis that diverges (a non-finite command, the error beyond
+``max_error``, the position at its stroke) stops - its current is zero from
+then on and nothing more of it is accumulated - and is flagged with its
+reason, while the others run on.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import validation as V
+from .controllers.batch import PerAxis, vectorise
+from .plant.batch import AxisBatch
+
+__all__ = ["simulate_batch", "BatchRun", "RECORDABLE"]
+
+#: Fields :func:`simulate_batch` can record per axis (each a (periods, axes) array).
+RECORDABLE = ("x", "v", "x_meas", "v_est", "current", "command", "saturated", "friction",
+              "error")
+
+
+@dataclass
+class BatchRun:
+    """A closed-loop run of a batch: per-axis figures, and the arrays asked for.
+
+    Attributes
+    ----------
+    n : int
+        Number of axes.
+    duration, settle : float
+        Simulated time and start of the metrics window, s.
+    periods : ndarray of int (n,)
+        Control periods each axis ran (fewer when it diverged).
+    diverged : list of (str or None)
+        Why each axis stopped, or None.
+    controllers : list of str
+        ``repr`` of each axis' controller.
+    t : ndarray (m,)
+        Times of the recorded periods, s.
+    x_ref : ndarray (m,)
+        Reference position at those times, m (rad).
+    records : dict of str -> ndarray (m, len(record_axes))
+        The recorded fields (see :data:`RECORDABLE`; NaN after an axis stopped).
+    record_axes : ndarray of int
+        The axes the records hold, in their column order.
+    wall_time : float
+        s.
+    """
+
+    n: int
+    duration: float
+    settle: float
+    periods: np.ndarray
+    diverged: list
+    controllers: list
+    t: np.ndarray
+    x_ref: np.ndarray
+    records: dict
+    record_axes: np.ndarray
+    wall_time: float = 0.0
+    _acc: dict = field(default_factory=dict, repr=False)
+
+    def __getattr__(self, name):
+        records = self.__dict__.get("records", {})
+        if name in records:
+            return records[name]
+        raise AttributeError(name)
+
+    def metrics(self) -> dict:
+        """The figures of :meth:`testbed.Run.metrics`, one entry per axis.
+
+        Returns
+        -------
+        dict
+            ``rms_error``, ``max_error`` (m), ``rms_current``, ``max_current``
+            (A), ``saturated_fraction`` (the drive's clip flag) and
+            ``limited_fraction`` (at the limit, clipped by the drive or by
+            the controller) as (n,) arrays (NaN for an empty window);
+            ``parameters_final`` and ``parameters_ideal`` (least-squares A*
+            over the unsaturated window, as :meth:`testbed.Run.ideal_parameters`)
+            as lists of arrays (None for non-adaptive controllers);
+            ``diverged`` as a list.
+        """
+        a = self._acc
+        nw = a["n"]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = {
+                "rms_error": np.where(nw > 0, np.sqrt(a["se2"] / nw), np.nan),
+                "max_error": np.where(nw > 0, a["maxe"], np.nan),
+                "rms_current": np.where(nw > 0, np.sqrt(a["si2"] / nw), np.nan),
+                "max_current": np.where(nw > 0, a["maxi"], np.nan),
+                "saturated_fraction": np.where(nw > 0, a["nsat"] / nw, np.nan),
+                "limited_fraction": np.where(nw > 0, a["nlim"] / nw, np.nan),
+            }
+        final = [None] * self.n
+        ideal = [None] * self.n
+        for ga in a["groups"]:
+            for j, i in enumerate(ga["idx"]):
+                final[i] = None if np.isnan(ga["final"][j]).all() else ga["final"][j].copy()
+                ideal[i] = _ideal(ga, j)
+        out["parameters_final"] = final
+        out["parameters_ideal"] = ideal
+        out["diverged"] = list(self.diverged)
+        return out
+
+    def __repr__(self):
+        bad = sum(d is not None for d in self.diverged)
+        return (f"BatchRun(n={self.n}, duration={self.duration:g} s, settle={self.settle:g} s, "
+                f"diverged={bad})")
+
+
+def _ideal(group, j):
+    """A* of axis ``j`` of an adaptive group from its accumulated normal equations:
+    over the unsaturated window, else all unsaturated periods (as Run.ideal_parameters)."""
+    p = group["xtd"].shape[2]
+    for which in (0, 1):
+        if group["cnt"][which, j] >= p:
+            sol, *_ = np.linalg.lstsq(group["xtx"][which, j], group["xtd"][which, j], rcond=None)
+            return sol
+    return None
+
+
+def _check_reference(reference):
+    if not callable(reference):
+        raise TypeError(f"reference must be callable as reference(t) -> Reference(x, v, a, j), "
+                        f"got {type(reference).__name__}")
+    r = reference(0.0)
+    missing = [n for n in ("x", "v", "a") if not hasattr(r, n)]
+    if missing:
+        raise TypeError("reference(t) must return a Reference with derivatives (x, v, a, j); "
+                        f"{type(r).__name__} lacks {missing}")
+
+
+def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_error=1.0,
+                   record=(), record_axes=None, decimate=1, progress=None) -> BatchRun:
+    """Run one controller per axis of ``batch`` for ``duration`` seconds.
+
+    Parameters
+    ----------
+    batch : AxisBatch
+        The plants, in the state the run starts from (call ``batch.reset`` first).
+    controllers : sequence
+        One controller per axis (``reset()``, ``update(sample, ref)``); built-in
+        ones of one class run vectorised (:func:`testbed.controllers.batch.vectorise`).
+    reference : callable
+        ``reference(t) -> Reference(x, v, a, j)``, the same for every axis.
+    duration : float
+        Simulated time, s (> 0).
+    settle : float, default 0.0
+        Start of the metrics window, s (0 <= settle < duration).
+    max_error : float or None, default 1.0
+        Divergence limit on ``|x - x_ref|``, m (rad); None: none.
+    record : sequence of str, default ()
+        Fields to keep as arrays (:data:`RECORDABLE`).
+    record_axes : sequence of int or None
+        Axes to record (default: all, if ``record`` is given).
+    decimate : int, default 1
+        Keep every ``decimate``-th period of the records.
+    progress : callable or None
+        ``progress(fraction)`` called about every 1 % of the run.
+
+    Returns
+    -------
+    BatchRun
+
+    Examples
+    --------
+    >>> import numpy as np, testbed as tb
+    >>> batch = tb.AxisBatch([tb.LinearStage(mass=m) for m in (2.3, 2.5, 2.7)])
+    >>> _ = batch.reset()
+    >>> pids = [tb.PID.design(2.5, 10.0, 4.0, crossover_hz=20, period=1e-3) for _ in range(3)]
+    >>> run = tb.simulate_batch(batch, pids, tb.Sine(0.1, 2.0), 1.0, settle=0.5)
+    >>> run.metrics()["rms_error"].shape
+    (3,)
+    """
+    if not isinstance(batch, AxisBatch):
+        raise TypeError(f"batch must be a testbed.AxisBatch, got {type(batch).__name__}")
+    controllers = list(controllers)
+    n = batch.n
+    if len(controllers) != n:
+        raise ValueError(f"controllers must hold one controller per axis ({n}), "
+                         f"got {len(controllers)}")
+    for i, c in enumerate(controllers):
+        for name in ("reset", "update"):
+            if not callable(getattr(c, name, None)):
+                raise TypeError(f"controllers[{i}] must have {name}(); got {type(c).__name__}")
+    _check_reference(reference)
+    duration = V.positive("duration", duration, "s")
+    settle = V.real("settle", settle, ge=0.0, lt=duration, unit="s (0 <= settle < duration)")
+    max_error = V.positive("max_error", max_error, "m", allow_none=True)
+    decimate = V.integer("decimate", decimate, ge=1)
+    record = tuple(record)
+    for f in record:
+        V.choice("record", f, RECORDABLE)
+    rec_axes = np.arange(n) if record_axes is None else np.asarray(record_axes, dtype=int)
+    if rec_axes.size and (rec_axes.min() < 0 or rec_axes.max() >= n):
+        raise ValueError(f"record_axes must be axis indices in [0, {n - 1}], got {record_axes!r}")
+    T = batch.control_period
+    nper = int(round(duration / T))
+
+    for c in controllers:
+        c.reset()
+    groups = vectorise(controllers)
+    for _, g in groups:
+        if not isinstance(g, PerAxis):
+            g.reset()
+    adaptive = [(idx, g) for idx, g in groups if hasattr(g, "regressor")]
+
+    m_o = batch.mass / batch.force_constant
+    phi = batch.force_constant
+    lim = batch.current_limit
+    stroke = batch.stroke
+    acc = {"n": np.zeros(n, dtype=np.int64), "se2": np.zeros(n), "maxe": np.zeros(n),
+           "si2": np.zeros(n), "maxi": np.zeros(n), "nsat": np.zeros(n), "nlim": np.zeros(n),
+           "groups": []}
+    for idx, g in adaptive:
+        p = g.parameters.shape[1]
+        ng = idx.size
+        # normal equations of A* over (window, unsaturated) and (all, unsaturated)
+        acc["groups"].append({"idx": idx, "final": np.full((ng, p), np.nan),
+                              "xtx": np.zeros((2, ng, p, p)), "xtd": np.zeros((2, ng, p)),
+                              "cnt": np.zeros((2, ng), dtype=np.int64)})
+    m_rec = -(-nper // decimate)
+    records = {f: np.full((m_rec, rec_axes.size), np.nan) for f in record}
+    t_rec = np.full(m_rec, np.nan)
+    xr_rec = np.full(m_rec, np.nan)
+    alive = np.ones(n, dtype=bool)
+    periods = np.zeros(n, dtype=np.int64)
+    diverged = [None] * n
+    cmd = np.zeros(n)
+    sample = batch.sample()
+    wall0 = time.perf_counter()
+    step_every = max(1, nper // 100)
+
+    def stop(mask, why):
+        for i in np.flatnonzero(mask & alive):
+            diverged[i] = why(i)
+        alive[mask] = False
+
+    for k in range(nper):
+        t_k = sample.t
+        ref = reference(t_k)
+        xt = batch.x
+        vt = batch.v
+        for idx, g in groups:
+            if isinstance(g, PerAxis):
+                cmd[idx] = g.update(sample.x[idx], sample.v[idx], sample.saturated[idx], ref,
+                                    t=t_k, current=sample.current[idx])
+            else:
+                cmd[idx] = g.update(sample.x[idx], sample.v[idx], sample.saturated[idx], ref)
+        bad = ~np.isfinite(cmd)
+        if bad.any():
+            stop(bad, lambda i: f"non-finite current command {cmd[i]!r} at t = {t_k:.6g} s")
+        err = np.abs(ref.x - xt)
+        if max_error is not None:
+            far = err > max_error
+            if far.any():
+                stop(far, lambda i: (f"tracking error |x - x_ref| = {err[i]:.4g} exceeds "
+                                     f"max_error = {max_error:g} at t = {t_k:.6g} s"))
+        live = alive.copy()
+        currents = np.where(live, cmd, 0.0)
+        before = sample
+        sample = batch.step(currents)
+        x_new = batch.x
+        hit = live & (np.abs(x_new) >= stroke)
+        # the period counts for the axes alive when it started (as the single lane's k += 1)
+        periods[live] += 1
+        if k % decimate == 0 and record:
+            r = k // decimate
+            t_rec[r], xr_rec[r] = t_k, ref.x
+            vals = {"x": xt, "v": vt, "x_meas": before.x, "v_est": before.v,
+                    "current": sample.current, "command": cmd, "saturated": sample.saturated,
+                    "error": ref.x - xt}
+            for f in record:
+                val = batch.friction_force if f == "friction" else vals[f]
+                records[f][r] = np.where(live[rec_axes], val[rec_axes], np.nan)
+        if t_k >= settle:
+            w = live
+            e = ref.x - xt
+            cur = sample.current
+            acc["n"] += w
+            acc["se2"] += np.where(w, e * e, 0.0)
+            acc["maxe"] = np.where(w, np.maximum(acc["maxe"], np.abs(e)), acc["maxe"])
+            acc["si2"] += np.where(w, cur * cur, 0.0)
+            acc["maxi"] = np.where(w, np.maximum(acc["maxi"], np.abs(cur)), acc["maxi"])
+            acc["nsat"] += w & sample.saturated
+            acc["nlim"] += w & (sample.saturated | (np.abs(cmd) >= lim * (1.0 - 1e-12)))
+        if adaptive:
+            fr = batch.friction_force
+            for (idx, g), ga in zip(adaptive, acc["groups"]):
+                lv = live[idx]
+                ga["final"][lv] = g.parameters[lv]
+                use = lv & ~sample.saturated[idx]
+                X = np.where(use[:, None], g.regressor, 0.0)
+                D = m_o[idx] * g.vd_dot + fr[idx] / phi[idx]
+                outer = X[:, :, None] * X[:, None, :]
+                xd = X * np.where(use, D, 0.0)[:, None]
+                for which in ((0, 1) if t_k >= settle else (1,)):
+                    ga["xtx"][which] += outer
+                    ga["xtd"][which] += xd
+                    ga["cnt"][which] += use
+        if hit.any():
+            stop(hit, lambda i: (f"position {x_new[i]:.6g} reached the stroke limit "
+                                 f"+-{stroke[i]:g} at t = {sample.t:.6g} s"))
+        if progress is not None and k % step_every == 0:
+            progress(k / nper)
+        if not alive.any():
+            break
+    if progress is not None:
+        progress(1.0)
+    run = BatchRun(n=n, duration=duration, settle=settle, periods=periods, diverged=diverged,
+                   controllers=[repr(c) for c in controllers], t=t_rec, x_ref=xr_rec,
+                   records=records, record_axes=rec_axes,
+                   wall_time=time.perf_counter() - wall0, _acc=acc)
+    return run
+

@@ -1,0 +1,328 @@
+"""Controllers over a batch: one update for many axes per control period.
+
+:func:`vectorise` groups the controllers of a batch (one per axis).  Built-in
+controllers of one class run vectorised - :class:`BatchBackstepping` (any
+structure, law and regressor; each axis with its own fuzzy or static friction
+model, whatever its rule count) and :class:`BatchPID` (with or without
+friction feedforward) - with numpy arrays over the axes and the friction
+models evaluated together (:class:`testbed.controllers.packed.PackedModels`).
+Any other controller (a user's own) runs per axis (:class:`PerAxis`): correct,
+slower.
+
+The vectorised updates do the single controller's floating-point operations
+element by element, in the same order (numpy's ``+ - * /`` and ``sqrt`` are
+IEEE-exact like Python's), so axis ``i`` of a batch follows the trajectory of
+the same controller on the same plant run alone, bit for bit
+(``tests/test_batch.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..fuzzy.rules import rule_zeta
+from ..plant.drive import Sample
+from .backstepping import AdaptiveBackstepping, dot
+from .packed import PackedModels
+from .pid import PID
+
+__all__ = ["vectorise", "BatchBackstepping", "BatchPID", "PerAxis"]
+
+
+def _column(controllers, name, dtype=float):
+    return np.array([getattr(c, name) for c in controllers], dtype=dtype)
+
+
+def _limits(controllers):
+    return np.array([np.inf if c.current_limit is None else c.current_limit for c in controllers])
+
+
+class BatchBackstepping:
+    """:class:`testbed.AdaptiveBackstepping` of ``n`` axes of one structure, law and regressor.
+
+    Attributes (after :meth:`update`): ``parameters`` (n, p), ``regressor``
+    (n, p), ``vd_dot``, ``e1``, ``e2`` (n,), as the single controller has them.
+    """
+
+    def __init__(self, controllers):
+        c0 = controllers[0]
+        key = (c0.structure, c0.law, c0.regressor_kind)
+        for c in controllers:
+            if (c.structure, c.law, c.regressor_kind) != key:
+                raise ValueError("a BatchBackstepping group needs one structure, law and "
+                                 "regressor (vectorise() groups them)")
+        self.controllers = list(controllers)
+        self.n = len(controllers)
+        self.structure, self.law, self.regressor_kind = key
+        self.parameter_names = c0.parameter_names
+        cs = self.controllers
+        self.k1, self.k2 = _column(cs, "k1"), _column(cs, "k2")
+        self.phiN = _column(cs, "force_constant_nominal")
+        self.m_oN = _column(cs, "m_oN")
+        self.period = _column(cs, "period")
+        self.delta = _column(cs, "delta")
+        self.limit = _limits(cs)
+        self.gamma = np.array([c.gamma for c in cs])
+        self.initial = np.array([c.initial for c in cs])
+        if self.structure == "2m+1":
+            sizes = {c.initial.size for c in cs}
+            if len(sizes) != 1:
+                raise ValueError("structure '2m+1' controllers of one batch group need one "
+                                 f"parameter count, got {sorted(sizes)}")
+            self._zeta_tables = [_pad_tables([c.friction_model._neg_ for c in cs]),
+                                 _pad_tables([c.friction_model._pos_ for c in cs])]
+            self._offsets = np.array([[c.friction_model._offsets_.get(("velocity", -1), 0),
+                                       c.friction_model._offsets_.get(("velocity", 1), 0)]
+                                      for c in cs], dtype=np.int64)
+            self.models = None
+        else:
+            self.models = PackedModels([c.friction_model for c in cs])
+            self._has_model = np.array([c._F is not None for c in cs])
+        self.reset()
+
+    def reset(self):
+        a = self.initial
+        self.a0 = a[:, 0].copy()
+        self.a1 = a[:, 1].copy() if a.shape[1] > 1 else np.zeros(self.n)
+        self.g0 = self.gamma[:, 0].copy()
+        self.g1 = self.gamma[:, 1].copy() if self.gamma.shape[1] > 1 else np.zeros(self.n)
+        if self.structure == "2m+1":
+            self.th = a[:, 1:].copy()
+            self.gth = self.gamma[:, 1:].copy()
+            self.zl = np.zeros_like(self.th)
+        self._clipped = np.zeros(self.n, dtype=bool)
+        self.e1 = np.zeros(self.n)
+        self.e2 = np.zeros(self.n)
+        self.vd_dot = np.zeros(self.n)
+        self.x1 = np.zeros(self.n)
+
+    @property
+    def parameters(self):
+        if self.structure == "2m+1":
+            return np.column_stack([self.a0, self.th])
+        if self.structure == "2":
+            return np.column_stack([self.a0, self.a1])
+        return self.a0[:, None].copy()
+
+    @property
+    def regressor(self):
+        if self.structure == "2m+1":
+            return np.column_stack([self.vd_dot, self.zl / self.phiN[:, None]])
+        if self.structure == "2":
+            return np.column_stack([self.vd_dot, self.x1])
+        return self.x1[:, None].copy()
+
+    def update(self, x, v, saturated, ref):
+        """Currents (A) for the axes' samples ``x``, ``v``, ``saturated`` and the reference."""
+        k1 = self.k1
+        e1 = ref.x - x
+        e2 = ref.v + k1 * e1 - v
+        n = self.n
+        if self.regressor_kind == "desired":
+            vdd = np.full(n, float(ref.a))
+            vf = np.full(n, float(ref.v))
+        else:
+            vdd = ref.a + k1 * (e2 - k1 * e1)
+            vf = v
+        phiN = self.phiN
+        st = self.structure
+        if st == "2m+1":
+            zl = self.zl
+            zl[:] = 0.0
+            (nc, nia, nb, nm), (pc, pia, pb, pm) = self._zeta_tables
+            d = _zeta_dot(vf, nc, nia, nb, nm, pc, pia, pb, pm, self._offsets, zl, self.th)
+            x1 = np.zeros(n)
+            d_hat = self.a0 * vdd + d / phiN
+        else:
+            f = np.where(self._has_model, self.models(vf) / phiN, 0.0)
+            if st == "2":
+                x1 = f
+                d_hat = self.a0 * vdd + self.a1 * x1
+            else:
+                x1 = self.m_oN * vdd + f
+                d_hat = self.a0 * x1
+        i = d_hat + self.k2 * e2 + e1
+        lim = self.limit
+        clipped = np.abs(i) > lim
+        i = np.where(clipped, np.where(i > 0.0, lim, -lim), i)
+        frozen = saturated | clipped | self._clipped
+        run = ~frozen
+        h = self.period
+        law = self.law
+        if law == "a":
+            leak = np.zeros(n)
+        elif law == "b":
+            leak = self.delta
+        else:
+            leak = self.delta * np.sqrt(e1 * e1 + e2 * e2)
+        g0 = self.g0
+        if st == "1":
+            self.a0 = np.where(run, self.a0 + h * g0 * (e2 * x1 - leak * self.a0), self.a0)
+        else:
+            self.a0 = np.where(run, self.a0 + h * g0 * (e2 * vdd - leak * self.a0), self.a0)
+            if st == "2":
+                self.a1 = np.where(run, self.a1 + h * self.g1 * (e2 * x1 - leak * self.a1),
+                                   self.a1)
+            else:
+                upd = self.th + (h * self.gth.T).T * ((e2 * zl.T).T / phiN[:, None]
+                                                      - (leak * self.th.T).T)
+                self.th = np.where(run[:, None], upd, self.th)
+        self._clipped = clipped
+        self.e1, self.e2, self.vd_dot, self.x1 = e1, e2, vdd, x1
+        return i
+
+
+def _pad_tables(tables):
+    n = len(tables)
+    width = max([len(t[0]) if t else 0 for t in tables] + [1])
+    c, ia, b = (np.zeros((n, width)) for _ in range(3))
+    ia[:] = 1.0
+    m = np.zeros(n, dtype=np.int64)
+    for i, t in enumerate(tables):
+        if t:
+            k = len(t[0])
+            m[i] = k
+            c[i, :k], ia[i, :k], b[i, :k] = t[0], t[1], t[2]
+    return c, ia, b, m
+
+
+@njit(cache=True)
+def _zeta_dot(vf, nc, nia, nb, nm, pc, pia, pb, pm, offsets, zl, th):
+    """zeta(vf_i) into ``zl[i]`` (as ``zeta_scalar``) and ``theta_i . zeta_i`` per axis."""
+    out = np.zeros(vf.size)
+    for i in range(vf.size):
+        v = vf[i]
+        if v > 0.0:
+            rule_zeta(pc[i], pia[i], pb[i], pm[i], v, zl[i], offsets[i, 1])
+        elif v < 0.0:
+            rule_zeta(nc[i], nia[i], nb[i], nm[i], v, zl[i], offsets[i, 0])
+        out[i] = dot(th[i], zl[i], th.shape[1])
+    return out
+
+
+class BatchPID:
+    """:class:`testbed.PID` of ``n`` axes of one realisation (derivative on error or on
+    measurement), anti-windup and feedforward velocity."""
+
+    def __init__(self, controllers):
+        c0 = controllers[0]
+        key = (len(c0._D), c0.anti_windup, c0.feedforward_velocity)
+        for c in controllers:
+            if (len(c._D), c.anti_windup, c.feedforward_velocity) != key:
+                raise ValueError("a BatchPID group needs one realisation, anti-windup and "
+                                 "feedforward velocity (vectorise() groups them)")
+        self.controllers = list(controllers)
+        cs = self.controllers
+        self.n = len(cs)
+        self.two = key[0] == 2
+        self.anti_windup = key[1]
+        self.ff_velocity = key[2]
+        self.A00 = np.array([c._A[0][0] for c in cs])
+        self.A11 = np.array([c._A[1][1] for c in cs])
+        self.B00 = np.array([c._B[0][0] for c in cs])
+        self.B10 = np.array([c._B[1][0] for c in cs])
+        self.C0 = np.array([c._C[0] for c in cs])
+        self.C1 = np.array([c._C[1] for c in cs])
+        self.D0 = np.array([c._D[0] for c in cs])
+        if self.two:
+            self.B01 = np.array([c._B[0][1] for c in cs])
+            self.B11 = np.array([c._B[1][1] for c in cs])
+            self.D1 = np.array([c._D[1] for c in cs])
+        self.ci = np.array([c._ci for c in cs])
+        self.limit = _limits(cs)
+        self.period = _column(cs, "period")
+        self.tracking_time = np.array([c.tracking_time or np.inf for c in cs])
+        self.has_ff = np.array([c._ff is not None for c in cs])
+        self.phiN = np.array([c.force_constant_nominal or 1.0 for c in cs])
+        self.models = PackedModels([c.feedforward if c._ff is not None else None for c in cs]) \
+            if self.has_ff.any() else None
+        self.reset()
+
+    def reset(self):
+        self.s0 = np.zeros(self.n)
+        self.s1 = np.zeros(self.n)
+
+    def update(self, x, v, saturated, ref):
+        """Currents (A) for the axes' samples and the reference."""
+        e = ref.x - x
+        s0, s1 = self.s0, self.s1
+        if self.two:
+            y = self.C0 * s0 + self.C1 * s1 + self.D0 * e + self.D1 * x
+            n0 = self.A00 * s0 + self.B00 * e + self.B01 * x
+            n1 = self.A11 * s1 + self.B10 * e + self.B11 * x
+        else:
+            y = self.C0 * s0 + self.C1 * s1 + self.D0 * e
+            n0 = self.A00 * s0 + self.B00 * e
+            n1 = self.A11 * s1 + self.B10 * e
+        if self.models is not None:
+            vf = np.full(self.n, float(ref.v)) if self.ff_velocity == "reference" else v
+            y = np.where(self.has_ff, y + self.models(vf) / self.phiN, y)
+        lim = self.limit
+        out = (y > lim) | (y < -lim)
+        if out.any():
+            u = np.where(y > 0.0, lim, -lim)
+            if self.anti_windup == "back-calculation":
+                corr = n0 + self.period / self.tracking_time * (u - y) / np.where(
+                    self.ci != 0.0, self.ci, 1.0)
+                n0 = np.where(out & (self.ci != 0.0), corr, n0)
+            elif self.anti_windup == "clamping":
+                hold = (n0 - s0) * self.ci * np.where(y > 0.0, 1.0, -1.0) > 0.0
+                n0 = np.where(out & hold, s0, n0)
+            y = np.where(out, u, y)
+        self.s0, self.s1 = n0, n1
+        return y
+
+
+class PerAxis:
+    """Any controllers, run one by one on each axis' :class:`testbed.Sample`."""
+
+    def __init__(self, controllers):
+        self.controllers = list(controllers)
+        self.n = len(self.controllers)
+
+    def reset(self):
+        for c in self.controllers:
+            c.reset()
+
+    def update(self, x, v, saturated, ref, *, t=0.0, current=None):
+        out = np.empty(self.n)
+        cur = np.zeros(self.n) if current is None else current
+        for i, c in enumerate(self.controllers):
+            s = Sample(t, float(x[i]), float(v[i]), float(cur[i]), bool(saturated[i]))
+            out[i] = float(c.update(s, ref))
+        return out
+
+
+def _group_key(c):
+    if type(c) is AdaptiveBackstepping:
+        return ("backstepping", c.structure, c.law, c.regressor_kind,
+                c.initial.size if c.structure == "2m+1" else 0)
+    if type(c) is PID:
+        return ("pid", len(c._D), c.anti_windup, c.feedforward_velocity)
+    return ("per-axis",)
+
+
+def vectorise(controllers):
+    """Group ``controllers`` (one per axis) for batch updates.
+
+    Returns
+    -------
+    list of (ndarray of int, object)
+        The axes of each group and its batch controller
+        (:class:`BatchBackstepping`, :class:`BatchPID` or :class:`PerAxis`).
+    """
+    groups = {}
+    for i, c in enumerate(controllers):
+        groups.setdefault(_group_key(c), []).append(i)
+    out = []
+    for key, idx in groups.items():
+        cs = [controllers[i] for i in idx]
+        if key[0] == "backstepping":
+            batch = BatchBackstepping(cs)
+        elif key[0] == "pid":
+            batch = BatchPID(cs)
+        else:
+            batch = PerAxis(cs)
+        out.append((np.array(idx, dtype=np.int64), batch))
+    return out
