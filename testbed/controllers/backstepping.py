@@ -166,16 +166,15 @@ class AdaptiveBackstepping(Controller):
             zeta = getattr(friction_model, "zeta", None)
             zeta_scalar = getattr(friction_model, "zeta_scalar", None)
             theta = _model_theta(friction_model)
-            if not callable(zeta) or not callable(zeta_scalar) or theta is None:
-                raise TypeError("structure='2m+1' needs a fuzzy friction_model with zeta(v), "
-                                f"zeta_scalar(v, out=...) and theta_, got "
-                                f"{type(friction_model).__name__}")
+            if not callable(zeta) or theta is None:
+                raise TypeError("structure='2m+1' needs a fuzzy friction_model with zeta(v) "
+                                f"and theta_ (or theta), got {type(friction_model).__name__}")
             if "position" in getattr(friction_model, "inputs", ()):
                 raise ValueError("structure='2m+1' needs a velocity-only friction_model (the "
                                  "controller evaluates it at the velocity alone); this one "
                                  "uses position")
             self._zeta = zeta
-            self._zeta_scalar = zeta_scalar
+            self._zeta_scalar = zeta_scalar if callable(zeta_scalar) else None
             self._zbuf = np.zeros(theta.size)
             names = ("m_o",) + tuple(f"theta_{j}" for j in range(theta.size))
             default0 = np.concatenate([[self.m_oN], theta])
@@ -326,7 +325,10 @@ class AdaptiveBackstepping(Controller):
         else:
             # the scalar zeta path and a sequential dot product: the batch lane
             # (controllers.batch) does the same operations for every axis
-            zl = self._zeta_scalar(vf, out=self._zbuf)
+            if self._zeta_scalar is not None:
+                zl = self._zeta_scalar(vf, out=self._zbuf)
+            else:                              # a duck-typed model with zeta(v) only
+                zl = np.asarray(self._zeta(vf), dtype=float).ravel()
             self._zl = zl
             x1 = 0.0
             d_hat = self._a0 * vdd + dot(self._th, zl, zl.size) / phiN

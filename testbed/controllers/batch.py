@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..fuzzy import FuzzyFrictionModel
 from ..fuzzy.rules import rule_zeta
 from ..plant.drive import Sample
 from .backstepping import AdaptiveBackstepping, dot
@@ -295,7 +296,8 @@ class PerAxis:
 
 
 def _group_key(c):
-    if type(c) is AdaptiveBackstepping:
+    if type(c) is AdaptiveBackstepping and (
+            c.structure != "2m+1" or isinstance(c.friction_model, FuzzyFrictionModel)):
         return ("backstepping", c.structure, c.law, c.regressor_kind,
                 c.initial.size if c.structure == "2m+1" else 0)
     if type(c) is PID:

@@ -121,10 +121,13 @@ def plot_model(model, data=None, ax=None, unit="linear"):
     data = None if data is None else as_data(data)
     uses_x = any(b.input == "position" for b in model.blocks_)
     if ax is None:
-        from ..plots import new_figure
+        from matplotlib.figure import Figure      # no pyplot: the user's backend is kept
 
-        fig, axes = new_figure(1, 2 if uses_x else 1, width=13.0 if uses_x else 7.5, height=4.8)
-        axv, axx = (axes[0][0], axes[0][1]) if uses_x else (axes, None)
+        fig = Figure(figsize=(13.0 if uses_x else 7.5, 4.8))
+        axes = fig.subplots(1, 2 if uses_x else 1, squeeze=False)
+        for a in axes.flat:
+            a.grid(alpha=0.3)
+        axv, axx = (axes[0][0], axes[0][1]) if uses_x else (axes[0][0], None)
     else:
         fig, axv, axx = ax.figure, ax, None
     x_values = None
