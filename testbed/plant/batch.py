@@ -97,7 +97,7 @@ def _float_array(name, value, n, unit=""):
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         raise ValueError(f"{name} must be finite{' (' + unit + ')' if unit else ''}; "
-                         f"{name}[{bad[0]}] = {arr[bad[0]]!r}")
+                         f"{name}[{bad[0]}] = {float(arr[bad[0]])!r}")
     return arr
 
 
@@ -309,7 +309,7 @@ class AxisBatch:
                              f"got shape {i.shape}")
         if not np.all(np.isfinite(i)):
             bad = int(np.flatnonzero(~np.isfinite(i))[0])
-            raise ValueError(f"currents must be finite (A); currents[{bad}] = {i[bad]!r}")
+            raise ValueError(f"currents must be finite (A); currents[{bad}] = {float(i[bad])!r}")
         lim = self.current_limit
         sat = (i > lim) | (i < -lim)
         i = np.clip(i, -lim, lim)
