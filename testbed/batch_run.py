@@ -26,6 +26,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from . import validation as V
 from .controllers.batch import PerAxis, vectorise
@@ -137,6 +138,54 @@ def _ideal(group, j):
             sol, *_ = np.linalg.lstsq(group["xtx"][which, j], group["xtd"][which, j], rcond=None)
             return sol
     return None
+
+
+@njit(cache=True)
+def _accumulate(n, se2, maxe, si2, maxi, nsat, nlim, live, window, xref, x, cur, sat, cmd, lim):
+    """Add one period to the metrics of the live axes (in the window)."""
+    if not window:
+        return
+    for i in range(x.size):
+        if not live[i]:
+            continue
+        e = xref - x[i]
+        c = cur[i]
+        n[i] += 1
+        se2[i] += e * e
+        ae = abs(e)
+        if ae > maxe[i]:
+            maxe[i] = ae
+        si2[i] += c * c
+        ac = abs(c)
+        if ac > maxi[i]:
+            maxi[i] = ac
+        if sat[i]:
+            nsat[i] += 1.0
+        if sat[i] or abs(cmd[i]) >= lim[i] * (1.0 - 1e-12):
+            nlim[i] += 1.0
+
+
+@njit(cache=True)
+def _normal_equations(final, xtx, xtd, cnt, live, sat, window, par, X, D):
+    """Last parameters, and the normal equations of A* over the unsaturated periods:
+    ``[0]`` in the window, ``[1]`` all."""
+    ng, p = X.shape
+    for j in range(ng):
+        if not live[j]:
+            continue
+        for q in range(p):
+            final[j, q] = par[j, q]
+        if sat[j]:
+            continue
+        for which in range(2):
+            if which == 0 and not window:
+                continue
+            cnt[which, j] += 1
+            for a in range(p):
+                xa = X[j, a]
+                xtd[which, j, a] += xa * D[j]
+                for b in range(p):
+                    xtx[which, j, a, b] += xa * X[j, b]
 
 
 def _check_reference(reference):
@@ -293,31 +342,16 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
             for f in record:
                 val = batch.friction_force if f == "friction" else vals[f]
                 records[f][r] = np.where(live[rec_axes], val[rec_axes], np.nan)
-        if t_k >= settle:
-            w = live
-            e = ref.x - xt
-            cur = sample.current
-            acc["n"] += w
-            acc["se2"] += np.where(w, e * e, 0.0)
-            acc["maxe"] = np.where(w, np.maximum(acc["maxe"], np.abs(e)), acc["maxe"])
-            acc["si2"] += np.where(w, cur * cur, 0.0)
-            acc["maxi"] = np.where(w, np.maximum(acc["maxi"], np.abs(cur)), acc["maxi"])
-            acc["nsat"] += w & sample.saturated
-            acc["nlim"] += w & (sample.saturated | (np.abs(cmd) >= lim * (1.0 - 1e-12)))
+        _accumulate(acc["n"], acc["se2"], acc["maxe"], acc["si2"], acc["maxi"], acc["nsat"],
+                    acc["nlim"], live, t_k >= settle, ref.x, xt, sample.current,
+                    sample.saturated, cmd, lim)
         if adaptive:
             fr = batch.friction_force
             for (idx, g), ga in zip(adaptive, acc["groups"]):
-                lv = live[idx]
-                ga["final"][lv] = g.parameters[lv]
-                use = lv & ~sample.saturated[idx]
-                X = np.where(use[:, None], g.regressor, 0.0)
                 D = m_o[idx] * g.vd_dot + fr[idx] / phi[idx]
-                outer = X[:, :, None] * X[:, None, :]
-                xd = X * np.where(use, D, 0.0)[:, None]
-                for which in ((0, 1) if t_k >= settle else (1,)):
-                    ga["xtx"][which] += outer
-                    ga["xtd"][which] += xd
-                    ga["cnt"][which] += use
+                _normal_equations(ga["final"], ga["xtx"], ga["xtd"], ga["cnt"], live[idx],
+                                  sample.saturated[idx], t_k >= settle, g.parameters,
+                                  g.regressor, D)
         if hit.any():
             stop(hit, lambda i: (f"position {x_new[i]:.6g} reached the stroke limit "
                                  f"+-{stroke[i]:g} at t = {sample.t:.6g} s"))
