@@ -6,7 +6,7 @@ See README.md for the set-up and the scenarios.
 from .parameters import LINEAR_STAGE, ROTARY_AXIS, LUGRE_CANONICAL
 from .friction import CoulombViscous, Stribeck, LuGre, Ripple, FrictionLaw, FrictionSum
 from .plant import Axis, LinearStage, RotaryAxis, Sample, AxisBatch, BatchSample
-from .trajectories import Reference, Sine, Constant, PointToPoint
+from .trajectories import Reference, Sine, Constant, PointToPoint, EntryFromRest
 from .controllers import Controller, AdaptiveBackstepping, PID
 from .simulate import simulate, Run
 from .batch_run import simulate_batch, BatchRun
@@ -27,7 +27,7 @@ __all__ = [
     # plants
     "Axis", "LinearStage", "RotaryAxis", "Sample", "AxisBatch", "BatchSample",
     # references
-    "Reference", "Sine", "Constant", "PointToPoint",
+    "Reference", "Sine", "Constant", "PointToPoint", "EntryFromRest",
     # controllers and the closed loop
     "Controller", "AdaptiveBackstepping", "PID", "simulate", "Run", "simulate_batch", "BatchRun",
     # data, fuzzy model, observer, identification

@@ -21,8 +21,8 @@ import numpy as np
 
 from .validation import positive, real, vector
 
-__all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint", "SpeedSweep",
-           "STROKE_USE"]
+__all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint", "EntryFromRest",
+           "SpeedSweep", "STROKE_USE"]
 
 #: Fraction of the stroke, each side of the centre, that a sweep or an identification
 #: experiment may travel to.
@@ -106,6 +106,77 @@ class Sine(Trajectory):
     def __repr__(self):
         return (f"Sine(amplitude={self.amplitude!r}, omega={self.omega!r}, "
                 f"phase={self.phase!r}, offset={self.offset!r})")
+
+
+def _blend(tau, T):
+    """The C3 smoothstep ``s = 35 u^4 - 84 u^5 + 70 u^6 - 20 u^7`` (u = t / T in [0, 1])
+    and its first three time derivatives."""
+    u = tau
+    u2 = u * u
+    u3 = u2 * u
+    s = u2 * u2 * (35.0 + u * (-84.0 + u * (70.0 - 20.0 * u)))
+    s1 = u3 * (140.0 + u * (-420.0 + u * (420.0 - 140.0 * u))) / T
+    s2 = u2 * (420.0 + u * (-1680.0 + u * (2100.0 - 840.0 * u))) / (T * T)
+    s3 = u * (840.0 + u * (-5040.0 + u * (8400.0 - 4200.0 * u))) / (T * T * T)
+    return s, s1, s2, s3
+
+
+class EntryFromRest(Trajectory):
+    """A reference entered from rest: ``x_d(t) = s(t / T) r(t)`` for ``t < T``, then ``r(t)``.
+
+    ``s`` is a smoothstep with zero first, second and third derivatives at
+    both ends, so ``x_d(0) = 0`` with zero velocity, acceleration and jerk,
+    and the blend joins ``r`` with continuous derivatives up to the jerk.  A
+    plant at rest at ``x = 0`` then starts without the catch-up of the paper's
+    start (``x(0) = 0`` against ``x_d(0) = 0.28 m``), which saturates the 1 A
+    drive for 2 s and overshoots to 0.497 m of the 0.5 m stroke.
+
+    Parameters
+    ----------
+    reference : Trajectory
+        The reference to enter (a :class:`Sine`, ...).
+    duration : float
+        Blend time T, s, > 0.
+
+    Examples
+    --------
+    >>> import math, testbed as tb
+    >>> ref = tb.EntryFromRest(tb.Sine(0.4, 0.8, math.pi / 4), 2.0)
+    >>> ref(0.0)
+    Reference(x=0.0, v=0.0, a=0.0, j=0.0)
+    >>> ref(2.5) == tb.Sine(0.4, 0.8, math.pi / 4)(2.5)
+    True
+    """
+
+    def __init__(self, reference, duration):
+        if not callable(getattr(reference, "evaluate", None)) or not callable(reference):
+            raise TypeError(f"reference must be a testbed trajectory (a Sine, ...), "
+                            f"got {reference!r}")
+        self.reference = reference
+        self.duration = positive("duration", duration, "s")
+
+    def __call__(self, t):
+        r = self.reference(t)
+        T = self.duration
+        if t >= T:
+            return r
+        s, s1, s2, s3 = _blend(max(t, 0.0) / T, T)
+        return Reference(s * r.x, s1 * r.x + s * r.v, s2 * r.x + 2.0 * s1 * r.v + s * r.a,
+                         s3 * r.x + 3.0 * s2 * r.v + 3.0 * s1 * r.a + s * r.j)
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        r = self.reference.evaluate(t)
+        T = self.duration
+        s, s1, s2, s3 = _blend(np.clip(t / T, 0.0, 1.0), T)
+        on = t < T
+        s1, s2, s3 = (np.where(on, q, 0.0) for q in (s1, s2, s3))
+        s = np.where(on, s, 1.0)
+        return Reference(s * r.x, s1 * r.x + s * r.v, s2 * r.x + 2.0 * s1 * r.v + s * r.a,
+                         s3 * r.x + 3.0 * s2 * r.v + 3.0 * s1 * r.a + s * r.j)
+
+    def __repr__(self):
+        return f"EntryFromRest({self.reference!r}, duration={self.duration!r})"
 
 
 class Constant(Trajectory):
