@@ -1,0 +1,1 @@
+"""Studies at scale: plant populations, controllers from a spec, tasks on Dask, results."""
