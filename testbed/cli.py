@@ -1,15 +1,52 @@
-"""The ``testbed`` command: ``testbed list`` and ``testbed run NAME [options]``."""
+"""The ``testbed`` command: ``testbed list``, ``testbed run NAME [options]``, ``testbed --version``.
+
+Also ``python -m testbed`` (:mod:`testbed.__main__`).
+"""
 
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import sys
+import textwrap
 
-from . import scenarios
+from . import __version__, scenarios
 from .scenarios.common import main_for
 
 __all__ = ["main"]
+
+_HELP = ("-h", "--help")
+
+
+def _scenario_lines(wrap: bool = False) -> list[str]:
+    """One entry per scenario: its name and one-line description (wrapped to the terminal)."""
+    width = max(len(n) for n in scenarios.REGISTRY)
+    lines = []
+    for name in scenarios.REGISTRY:
+        text = f"{name.ljust(width)}  {scenarios.load(name).DESCRIPTION}"
+        if wrap:
+            cols = max(60, min(shutil.get_terminal_size((100, 24)).columns, 120)) - 2
+            text = textwrap.fill(text, cols, initial_indent="  ",
+                                 subsequent_indent=" " * (width + 4))
+        lines.append(text)
+    return lines
+
+
+def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
+    ap = argparse.ArgumentParser(prog="testbed", description=(
+        "MuJoCo testbed for friction compensation in mechatronic drives. "
+        "'testbed list' shows the scenarios; 'testbed run NAME --help' their options."))
+    ap.add_argument("--version", action="version", version=f"testbed {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="list the scenarios, one line each")
+    run = sub.add_parser("run", help="run a scenario", add_help=False,
+                         usage="testbed run NAME [options]",
+                         formatter_class=argparse.RawDescriptionHelpFormatter,
+                         description="Run the scenario NAME; 'testbed run NAME --help' shows "
+                                     "its options.")
+    run.add_argument("name", nargs="?", metavar="NAME", help="scenario name (see 'testbed list')")
+    return ap, run
 
 
 def main(argv=None) -> int:
@@ -17,7 +54,9 @@ def main(argv=None) -> int:
 
     ``testbed list`` prints one line per scenario (name and description);
     ``testbed run NAME [options]`` runs it (``testbed run NAME --help``: its
-    options) and writes its folder (:func:`testbed.scenarios.common.main_for`).
+    options) and writes its folder (:func:`testbed.scenarios.common.main_for`);
+    ``testbed run --help`` lists the scenarios; ``testbed --version`` prints
+    the package version.
 
     Parameters
     ----------
@@ -27,19 +66,13 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 for no command or an unknown scenario
+        Exit status: 0 on success, 2 for no command, no or an unknown scenario
         (argparse exits with 2 on bad options, a scenario with a message on a
         bad value).
     """
     os.environ.setdefault("MPLBACKEND", "Agg")
     argv = list(sys.argv[1:] if argv is None else argv)
-    ap = argparse.ArgumentParser(prog="testbed", description=(
-        "MuJoCo testbed for friction compensation in mechatronic drives. "
-        "'testbed list' shows the scenarios; 'testbed run NAME --help' their options."))
-    sub = ap.add_subparsers(dest="command", required=True)
-    sub.add_parser("list", help="list the scenarios, one line each")
-    run = sub.add_parser("run", help="run a scenario", add_help=False)
-    run.add_argument("name", help="scenario name (see 'testbed list')")
+    ap, run = _parser()
     if not argv:
         ap.print_help()
         return 2
@@ -47,10 +80,16 @@ def main(argv=None) -> int:
     if args.command == "list":
         if rest:
             ap.error(f"unexpected arguments: {' '.join(rest)}")
-        width = max(len(n) for n in scenarios.REGISTRY)
-        for name in scenarios.REGISTRY:
-            print(f"{name.ljust(width)}  {scenarios.load(name).DESCRIPTION}")
+        print("\n".join(_scenario_lines()))
         return 0
+    if args.name is None:
+        listing = "scenarios:\n" + "\n".join(_scenario_lines(wrap=True))
+        if any(a in _HELP for a in rest):
+            run.print_help()
+            print("\n" + listing)
+            return 0
+        print(f"testbed run: give a scenario name\n\n{listing}", file=sys.stderr)
+        return 2
     try:
         module = scenarios.load(args.name)
     except KeyError as exc:

@@ -1,4 +1,5 @@
-"""The ``testbed`` command: list, run NAME --help, unknown names, a short run."""
+"""The ``testbed`` command: list, run [NAME] --help, --version, python -m testbed, unknown
+names, a short run."""
 
 import json
 import subprocess
@@ -6,6 +7,7 @@ import sys
 
 import pytest
 
+import testbed
 from testbed import cli, scenarios
 
 
@@ -35,6 +37,28 @@ def test_run_help_shows_the_scenario_options(name, capsys):
     for option in ("--out", "--duration", "--seed", "--no-plots"):
         assert option in out, option
     assert f"(default {default:g})" in out
+
+
+def test_run_help_lists_every_scenario_with_its_description(capsys):
+    assert cli.main(["run", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: testbed run NAME [options]")
+    flat = " ".join(out.split())                   # descriptions are wrapped to the terminal
+    for name in scenarios.REGISTRY:
+        assert f" {name} {' '.join(scenarios.load(name).DESCRIPTION.split())}" in flat, name
+
+
+def test_run_without_a_name_lists_the_scenarios(capsys):
+    assert cli.main(["run"]) == 2
+    err = capsys.readouterr().err
+    assert "give a scenario name" in err and all(name in err for name in scenarios.REGISTRY)
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"testbed {testbed.__version__}"
 
 
 def test_unknown_scenario_is_refused(capsys):
@@ -75,4 +99,13 @@ def test_the_installed_command_exits_with_the_status():
     assert ok.returncode == 0 and "open-loop" in ok.stdout
     bad = subprocess.run([sys.executable, "-m", "testbed.cli", "run", "nope"],
                          capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "unknown scenario 'nope'" in bad.stderr
+
+
+def test_python_dash_m_testbed():
+    ver = subprocess.run([sys.executable, "-m", "testbed", "--version"], capture_output=True,
+                         text=True, timeout=120)
+    assert ver.returncode == 0 and ver.stdout.strip() == f"testbed {testbed.__version__}"
+    bad = subprocess.run([sys.executable, "-m", "testbed", "run", "nope"], capture_output=True,
+                         text=True, timeout=120)
     assert bad.returncode == 2 and "unknown scenario 'nope'" in bad.stderr
