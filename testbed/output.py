@@ -3,10 +3,21 @@
 Every file a scenario writes (``summary.json``, PNG figures, ``.npz`` run
 arrays) goes through these helpers, so an interrupted run never leaves a
 half-written result behind.
+
+The files of a run.  While a scenario runs (inside :func:`recording`), every
+file :func:`atomic_path` puts into the run's folder is listed in the folder's
+:data:`MANIFEST` as it is written.  That list is the one definition of "the
+files a run writes": :func:`previous_outputs` reads it to tell whether a
+folder already holds a run, and :func:`clear_outputs` removes exactly those
+files (``testbed run NAME --out DIR --force``), never anything else in the
+folder.  A folder written before manifests existed falls back to the names
+scenarios wrote then (:data:`LEGACY_OUTPUTS`).
 """
 
 from __future__ import annotations
 
+import contextvars
+import fnmatch
 import json
 import math
 import os
@@ -17,7 +28,19 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["new_run_dir", "atomic_path", "write_json", "write_npz", "save_figure", "to_jsonable"]
+__all__ = ["new_run_dir", "atomic_path", "write_json", "write_npz", "save_figure", "to_jsonable",
+           "MANIFEST", "LEGACY_OUTPUTS", "recording", "previous_outputs", "clear_outputs"]
+
+#: The list of the files a run wrote, beside them in its folder (JSON: ``files``, names).
+MANIFEST = "manifest.json"
+
+#: The names scenarios wrote before :data:`MANIFEST` existed (shell patterns): what a folder
+#: without a manifest is taken to hold of a run.
+LEGACY_OUTPUTS = ("summary.json", "*.npz", "*.png", "fuzzy_model.json", "model.json",
+                  "k_tracking.json", "fuzzy_delta_*.json")
+
+#: the recorder of the run being written (see :func:`recording`), or None
+_RECORDER = contextvars.ContextVar("testbed_run_outputs", default=None)
 
 
 def new_run_dir(name: str, out: str | os.PathLike | None = None) -> Path:
@@ -72,6 +95,130 @@ def atomic_path(path, suffix: str = ".tmp"):
     finally:
         if tmp.exists():
             tmp.unlink()
+    recorder = _RECORDER.get()
+    if recorder is not None:
+        recorder.add(path)
+
+
+class _Recorder:
+    """The files written into ``folder`` so far, kept in ``folder / MANIFEST``."""
+
+    def __init__(self, folder: Path, meta: dict):
+        self.folder = folder.resolve()
+        self.meta = dict(meta)
+        self.files: list[str] = []
+
+    def add(self, path: Path) -> None:
+        path = Path(path)
+        if path.name == MANIFEST or path.parent.resolve() != self.folder:
+            return
+        if path.name not in self.files:
+            self.files.append(path.name)
+            self.write()
+
+    def write(self) -> None:
+        token = _RECORDER.set(None)          # the manifest does not list itself
+        try:
+            write_json(self.folder / MANIFEST, dict(self.meta, files=self.files))
+        finally:
+            _RECORDER.reset(token)
+
+
+@contextmanager
+def recording(folder, **meta):
+    """List every file written into ``folder`` inside the block in ``folder / MANIFEST``.
+
+    The manifest is rewritten (atomically) after each new file, so an
+    interrupted run still lists what it wrote.  Files written elsewhere (or by
+    code outside the block) are not listed.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        The run's output folder.
+    **meta
+        JSON-ready entries stored beside ``files`` (e.g. ``scenario``).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> with recording(d, scenario="demo"):
+    ...     _ = write_json(d / "summary.json", {"a": 1})
+    >>> json.loads((d / MANIFEST).read_text())
+    {'scenario': 'demo', 'files': ['summary.json']}
+    >>> previous_outputs(d)
+    ['manifest.json', 'summary.json']
+    """
+    token = _RECORDER.set(_Recorder(Path(folder), meta))
+    try:
+        yield
+    finally:
+        _RECORDER.reset(token)
+
+
+def _plain_file(folder: Path, name) -> bool:
+    """Whether ``name`` is a bare file name (no folder part, not hidden) of a file in ``folder``."""
+    if not isinstance(name, str) or not name or name != os.path.basename(name) \
+            or name.startswith(".") or name in (os.curdir, os.pardir):
+        return False
+    p = folder / name
+    return p.is_symlink() or p.is_file()
+
+
+def previous_outputs(folder) -> list[str]:
+    """The names of the files of a previous run in ``folder`` (sorted; empty: none).
+
+    With a :data:`MANIFEST`: the files it lists that exist, and the manifest
+    itself.  Without one (a folder from before manifests), or with an
+    unreadable one: the files matching :data:`LEGACY_OUTPUTS` (and the
+    unreadable manifest).  Only plain files directly in ``folder``: never a
+    sub-folder, a hidden file or a path outside it.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+
+    Returns
+    -------
+    list of str
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    manifest = folder / MANIFEST
+    names = None
+    if manifest.is_file():
+        try:
+            names = list(json.loads(manifest.read_text())["files"])
+        except (OSError, ValueError, KeyError, TypeError):
+            names = None                       # unreadable: fall back to the names
+    if names is None:
+        names = [p.name for p in folder.iterdir()
+                 if any(fnmatch.fnmatchcase(p.name, pat) for pat in LEGACY_OUTPUTS)]
+    found = sorted({n for n in names if _plain_file(folder, n)} - {MANIFEST})
+    if manifest.is_file() and found:
+        found = sorted(found + [MANIFEST])
+    return found
+
+
+def clear_outputs(folder) -> list[str]:
+    """Remove the files of the previous run in ``folder`` (:func:`previous_outputs`).
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+
+    Returns
+    -------
+    list of str
+        The names removed.
+    """
+    folder = Path(folder)
+    names = previous_outputs(folder)
+    for name in names:
+        (folder / name).unlink(missing_ok=True)
+    return names
 
 
 def to_jsonable(obj):

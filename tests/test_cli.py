@@ -1,5 +1,5 @@
 """The ``testbed`` command: list, run [NAME] --help, --version, python -m testbed, unknown
-names, a short run."""
+names, a short run, --out reuse (--force)."""
 
 import json
 import subprocess
@@ -9,6 +9,7 @@ import pytest
 
 import testbed
 from testbed import cli, scenarios
+from testbed.output import MANIFEST
 
 
 def test_list_prints_every_scenario_once(capsys):
@@ -86,10 +87,74 @@ def test_short_run_writes_its_folder(tmp_path, capsys):
                      "--no-plots"]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["scenario"] == "open-loop" and s["wall_time_s"] >= 0.0
-    assert sorted(p.name for p in out.iterdir()) == ["linear-stage.npz", "rotary-axis.npz",
-                                                      "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["linear-stage.npz", MANIFEST,
+                                                      "rotary-axis.npz", "summary.json"]
     captured = capsys.readouterr()
     assert "linear-stage" in captured.out and f"wrote {out}/summary.json" in captured.err
+
+
+def _run_files(out):
+    return sorted(p.name for p in out.iterdir())
+
+
+def test_reused_out_is_refused_without_force_and_cleared_with_it(tmp_path, capsys):
+    out = tmp_path / "ol"
+    args = ["run", "open-loop", "--out", str(out), "--duration", "0.1"]
+    assert cli.main(args) == 0                       # with its figure
+    first = _run_files(out)
+    assert {"open_loop.png", "summary.json", MANIFEST} <= set(first)
+    listed = json.loads((out / MANIFEST).read_text())
+    assert listed["scenario"] == "open-loop" and listed["testbed_version"] == testbed.__version__
+    assert sorted(listed["files"] + [MANIFEST]) == first
+    (out / "notes.txt").write_text("mine")           # the user's own files
+    (out / "mine.json").write_text("{}")
+    (out / "sub").mkdir()
+    (out / "sub" / "keep.png").write_bytes(b"x")
+    with pytest.raises(SystemExit, match=r"--out .* already holds a run .* pass --force"):
+        cli.main(args + ["--no-plots"])
+    assert _run_files(out) == sorted(first + ["mine.json", "notes.txt", "sub"])   # untouched
+    capsys.readouterr()
+    assert cli.main(args + ["--no-plots", "--force"]) == 0
+    assert "--force: removed the" in capsys.readouterr().err
+    # the previous run's figure is gone, the user's files are not
+    assert _run_files(out) == ["linear-stage.npz", MANIFEST, "mine.json", "notes.txt",
+                               "rotary-axis.npz", "sub", "summary.json"]
+    assert (out / "notes.txt").read_text() == "mine" and (out / "sub" / "keep.png").exists()
+
+
+def test_force_on_a_folder_from_before_manifests(tmp_path):
+    out = tmp_path / "old"
+    out.mkdir()
+    for name in ("summary.json", "pid.npz", "comparison.png", "fuzzy_model.json", "notes.txt",
+                 "mine.json"):
+        (out / name).write_text("{}")
+    with pytest.raises(SystemExit, match="already holds a run"):
+        cli.main(["run", "open-loop", "--out", str(out), "--duration", "0.1", "--no-plots"])
+    assert cli.main(["run", "open-loop", "--out", str(out), "--duration", "0.1", "--no-plots",
+                     "--force"]) == 0
+    assert _run_files(out) == ["linear-stage.npz", MANIFEST, "mine.json", "notes.txt",
+                               "rotary-axis.npz", "summary.json"]
+
+
+def test_a_manifest_never_removes_outside_its_folder(tmp_path):
+    from testbed.output import clear_outputs
+
+    out = tmp_path / "run"
+    out.mkdir()
+    (tmp_path / "outside.txt").write_text("x")
+    (out / "a.npz").write_text("x")
+    (out / ".hidden").write_text("x")
+    (out / MANIFEST).write_text(json.dumps(
+        {"files": ["a.npz", "../outside.txt", str(tmp_path / "outside.txt"), ".hidden", "", 3]}))
+    assert clear_outputs(out) == ["a.npz", MANIFEST]
+    assert (tmp_path / "outside.txt").exists() and (out / ".hidden").exists()
+
+
+def test_out_must_be_a_folder(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(SystemExit, match="--out must be a folder"):
+        cli.main(["run", "open-loop", "--out", str(f), "--duration", "0.1"])
 
 
 def test_the_installed_command_exits_with_the_status():

@@ -56,8 +56,8 @@ def test_registry_and_files(scenario):
     assert load("open-loop") is open_loop
     disk = json.loads((out / "summary.json").read_text())
     assert disk["scenario"] == "open-loop" and set(disk["runs"]) == set(AXES)
-    assert sorted(p.name for p in out.iterdir()) == ["linear-stage.npz", "rotary-axis.npz",
-                                                      "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["linear-stage.npz", "manifest.json",
+                                                      "rotary-axis.npz", "summary.json"]
 
 
 @pytest.mark.parametrize("name", sorted(AXES))

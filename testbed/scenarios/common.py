@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from ..output import new_run_dir, write_json
+from ..output import clear_outputs, new_run_dir, previous_outputs, recording, write_json
 
 __all__ = ["build_parser", "main_for", "scenario_main", "print_table"]
 
@@ -23,13 +23,17 @@ def build_parser(module) -> argparse.ArgumentParser:
     Returns
     -------
     argparse.ArgumentParser
-        ``--out``, ``--duration`` (s), ``--seed``, ``--no-plots`` and the
-        scenario's own options.
+        ``--out``, ``--force``, ``--duration`` (s), ``--seed``,
+        ``--no-plots`` and the scenario's own options.
     """
     ap = argparse.ArgumentParser(prog=f"testbed run {module.NAME}",
                                  description=module.DESCRIPTION)
     ap.add_argument("--out", default=None,
-                    help="output folder (default: a new folder under runs/)")
+                    help="output folder (default: a new folder under runs/); one that already "
+                         "holds a run is refused unless --force")
+    ap.add_argument("--force", action="store_true",
+                    help="reuse an --out folder that holds a run: first remove the files that "
+                         "run wrote (those listed in its manifest.json), nothing else")
     ap.add_argument("--duration", type=float, default=module.DEFAULT_DURATION,
                     help=f"simulated duration per run, s (default {module.DEFAULT_DURATION:g})")
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -39,8 +43,31 @@ def build_parser(module) -> argparse.ArgumentParser:
     return ap
 
 
+def _output_folder(name, out, force):
+    """The run's folder (created); refuses one holding a run unless ``force`` (then clears it)."""
+    try:
+        folder = new_run_dir(name, out)
+    except (FileExistsError, NotADirectoryError):
+        raise SystemExit(f"--out must be a folder, got the file {out}") from None
+    found = previous_outputs(folder)
+    if found and not force:
+        shown = ", ".join(found[:4]) + (f" and {len(found) - 4} more" if len(found) > 4 else "")
+        raise SystemExit(f"--out {folder} already holds a run ({shown}); pass --force to "
+                         f"replace it (removes only those files) or choose another folder")
+    if found:
+        clear_outputs(folder)
+        print(f"--force: removed the {len(found)} files of the previous run in {folder}",
+              file=sys.stderr)
+    return folder
+
+
 def main_for(module, argv=None) -> dict:
     """Parse ``argv``, run the scenario, write ``summary.json``; return the summary.
+
+    Every file the run writes into its folder is listed in the folder's
+    ``manifest.json`` (:func:`testbed.output.recording`); an ``--out`` folder
+    that already holds a run is refused unless ``--force``, which first
+    removes exactly the files that run wrote (:func:`testbed.output.clear_outputs`).
 
     Parameters
     ----------
@@ -57,19 +84,23 @@ def main_for(module, argv=None) -> dict:
     Raises
     ------
     SystemExit
-        A bad option value, naming the option.
+        A bad option value, naming the option; an ``--out`` folder holding a
+        run without ``--force``.
     """
+    from .. import __version__
+
     args = build_parser(module).parse_args(argv)
     if not args.duration > 0:
         raise SystemExit(f"--duration must be > 0 s, got {args.duration}")
     if args.seed < 0:
         raise SystemExit(f"--seed must be >= 0, got {args.seed}")
-    args.out = new_run_dir(module.NAME, args.out)
+    args.out = _output_folder(module.NAME, args.out, args.force)
     t0 = time.perf_counter()
-    summary = module.run(args)
-    summary.setdefault("scenario", module.NAME)
-    summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
-    write_json(args.out / "summary.json", summary)
+    with recording(args.out, scenario=module.NAME, testbed_version=__version__):
+        summary = module.run(args)
+        summary.setdefault("scenario", module.NAME)
+        summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
+        write_json(args.out / "summary.json", summary)
     print(f"\nwrote {args.out}/summary.json ({summary['wall_time_s']:.1f} s wall)", file=sys.stderr)
     return summary
 
