@@ -199,7 +199,9 @@ class FrictionData:
 
     # persistence ---------------------------------------------------------------
     def to_npz(self, path):
-        """Write to an ``.npz`` file (written to a temporary file, then renamed).
+        """Write to a compressed ``.npz`` file (written to a temporary file, then renamed).
+
+        Lossless (float64 kept): :meth:`from_npz` gives the data back bit for bit.
 
         Parameters
         ----------
@@ -207,7 +209,7 @@ class FrictionData:
             Destination file (its folder is created if missing).
         """
         with atomic_path(path, ".npz") as tmp:
-            np.savez(tmp, x=self._x, v=self._v, f=self._f, units=np.array(self._units),
+            np.savez_compressed(tmp, x=self._x, v=self._v, f=self._f, units=np.array(self._units),
                      source=np.array(self._source))
 
     @classmethod

@@ -188,12 +188,15 @@ class Run:
         return out
 
     def save_npz(self, path):
-        """Write the arrays to ``path`` (.npz, ``numpy.savez``), atomically.
+        """Write the arrays to ``path`` (.npz, ``numpy.savez_compressed``), atomically.
 
         Keys: every array field that is not None, ``settle`` (float64, s),
         ``diverged`` (str, "" for None) and ``parameter_names`` (if any).
-        Written through :func:`testbed.output.atomic_path` (a temporary file,
-        then a rename).
+        Lossless: every array keeps its dtype (float64, bool) and comes back
+        bit for bit; the members are deflate-compressed (a 40 s run at 1 kHz,
+        6.1 MB raw, takes about 5 MB: the low mantissa bits of simulated
+        signals do not compress).  Written through
+        :func:`testbed.output.atomic_path` (a temporary file, then a rename).
 
         Parameters
         ----------
@@ -206,11 +209,12 @@ class Run:
             data["parameter_names"] = np.array(self.parameter_names)
         with atomic_path(os.fspath(path), ".npz.tmp") as tmp:
             with open(tmp, "wb") as f:
-                np.savez(f, **data)
+                np.savez_compressed(f, **data)
 
     @classmethod
     def load(cls, path):
-        """Read a run written by :meth:`save_npz`.
+        """Read a run written by :meth:`save_npz`: compressed, or uncompressed as earlier
+        versions wrote it (``numpy.load`` reads both).
 
         The arrays come back bit for bit, ``settle`` as a float (s),
         ``diverged`` as a str or None and ``parameter_names`` as a tuple of

@@ -115,7 +115,7 @@ def test_npz_write_is_atomic(tmp_path, monkeypatch):
 
     def full_disk(*args, **kwargs):
         raise OSError("disk full")
-    monkeypatch.setattr(np, "savez", full_disk)
+    monkeypatch.setattr(np, "savez_compressed", full_disk)
     with pytest.raises(OSError, match="disk full"):
         _data(5).to_npz(p)
     monkeypatch.undo()

@@ -91,6 +91,23 @@ def test_save_load_round_trip(tmp_path, kind):
     _assert_same(run, Run.load(tmp_path / "again.npz"))
 
 
+def test_files_are_compressed_and_uncompressed_ones_still_load(tmp_path):
+    import zipfile
+
+    run = _run(_bs(), settle=0.1)
+    run.save_npz(tmp_path / "new.npz")
+    with zipfile.ZipFile(tmp_path / "new.npz") as z:
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
+    # the uncompressed layout earlier versions wrote (np.savez, same keys)
+    with np.load(tmp_path / "new.npz") as z:
+        np.savez(tmp_path / "old.npz", **{k: z[k] for k in z.files})
+    with zipfile.ZipFile(tmp_path / "old.npz") as z:
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_STORED}
+    _assert_same(run, Run.load(tmp_path / "old.npz"))
+    _assert_same(run, Run.load(tmp_path / "new.npz"))
+    assert (tmp_path / "new.npz").stat().st_size < (tmp_path / "old.npz").stat().st_size
+
+
 def test_round_trip_of_a_diverged_run(tmp_path):
     class Nan:
         def reset(self):
@@ -117,7 +134,7 @@ def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise OSError("disk full")
 
-    monkeypatch.setattr(np, "savez", boom)
+    monkeypatch.setattr(np, "savez_compressed", boom)
     with pytest.raises(OSError, match="disk full"):
         run.save_npz(path)
     assert path.read_bytes() == before and os.listdir(tmp_path) == ["run.npz"]
