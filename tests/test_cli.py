@@ -1,10 +1,11 @@
 """The ``testbed`` command: list, run [NAME] --help, --version, python -m testbed, unknown
-names, a short run, --out reuse (--force)."""
+names, a short run, --out reuse (--force), --table."""
 
 import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import testbed
@@ -174,3 +175,74 @@ def test_python_dash_m_testbed():
     bad = subprocess.run([sys.executable, "-m", "testbed", "run", "nope"], capture_output=True,
                          text=True, timeout=120)
     assert bad.returncode == 2 and "unknown scenario 'nope'" in bad.stderr
+
+
+def test_table_markdown_is_the_readme_format(tmp_path, capsys):
+    out = tmp_path / "ol"
+    assert cli.main(["run", "open-loop", "--out", str(out), "--duration", "0.1", "--no-plots",
+                     "--table", "markdown"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    header, rule, *rows = lines
+    assert header.startswith("| axis ") and header.endswith("|")
+    # text columns '---', number columns '---:' (right-aligned), as in README.md
+    cells = [c.strip() for c in rule.strip("|").split("|")]
+    assert cells[0].strip("-") == "" and cells[-1].strip("-") == ""          # axis, x unit
+    assert all(c.endswith(":") and set(c[:-1]) == {"-"} for c in cells[1:-1])
+    assert [r.split("|")[1].strip() for r in rows] == ["linear-stage", "rotary-axis"]
+    # the numbers are right-aligned: their cells end at the column's edge
+    assert all(r.split("|")[2].endswith("0.3 ") or r.split("|")[2].endswith("0.9 ")
+               for r in rows)
+    with pytest.raises(SystemExit):
+        cli.main(["run", "open-loop", "--out", str(out), "--force", "--table", "html"])
+    assert "--table: invalid choice: 'html'" in capsys.readouterr().err
+
+
+def test_plain_table_right_aligns_numbers():
+    from testbed.scenarios.common import format_table
+
+    text = format_table([("a", 1.5, "x"), ("bb", 22.25, "-")], ["name", "I [A]", "note"],
+                        table="plain")
+    head, rule, r1, r2 = text.splitlines()
+    right = head.index("I [A]") + len("I [A]")          # numbers end where their header ends
+    assert r1.index("1.5") + 3 == r2.index("22.25") + 5 == right
+    assert r1.startswith("a ") and r2.startswith("bb ") and r2.endswith("-")
+    assert head.index("note") == r1.index("x")          # text starts where its header starts
+
+
+def _startup_run(t_end, limit_until, settle, h=1e-3, bounce_at=None):
+    """A run at the 1 A limit from t = 0 until ``limit_until`` s (None: to the end)."""
+    from testbed.run import Run
+
+    t = np.arange(int(round(t_end / h))) * h
+    cmd = np.full(t.size, 0.3)
+    cmd[t <= (t_end if limit_until is None else limit_until)] = 1.0
+    if bounce_at is not None:                  # 5 ms off the limit inside the start-up
+        cmd[(t > bounce_at) & (t < bounce_at + 0.005)] = 0.9
+    return Run(t=t, command=cmd, saturated=np.zeros(t.size, bool), settle=settle)
+
+
+def test_short_run_rule():
+    from testbed.scenarios.records import short_runs, startup_end
+
+    # the window starts before the start-up ends (bridging a 5 ms bounce): short
+    run = _startup_run(3.0, 1.9, settle=1.5, bounce_at=1.0)
+    assert startup_end(run, 1.0) == (pytest.approx(1.9, abs=2e-3), False)
+    flags = short_runs({"a": run, "b": _startup_run(3.0, 1.2, settle=1.5)}, 1.0)
+    assert "metrics window from 1.5 s starts in the start-up transient" in flags["a"]["short_run"]
+    assert "until 1.9 s" in flags["a"]["short_run"]               # 1.899 s to 3 digits
+    assert flags["b"]["short_run"] is None
+    assert flags["b"]["startup_end_s"] == pytest.approx(1.2, abs=2e-3)
+    # at the limit through the whole run, like every other run: short (--duration 1)
+    flags = short_runs({n: _startup_run(1.0, None, settle=0.5) for n in "abc"}, 1.0)
+    assert all("until the end of the run" in f["short_run"] for f in flags.values())
+    # at the limit to the end while the others left it before the window: saturating, not
+    # short (the rotary axis' literal regressor in the 40 s study)
+    flags = short_runs({"lit": _startup_run(40.0, None, settle=10.0),
+                        "a": _startup_run(40.0, 0.3, settle=10.0),
+                        "b": _startup_run(40.0, 0.26, settle=10.0)}, 1.0)
+    assert all(f["short_run"] is None for f in flags.values())
+    assert flags["lit"]["startup_to_the_end"]
+    # not at the limit at the start: no start-up transient
+    from testbed.run import Run
+    calm = Run(t=np.arange(10) * 0.1, command=np.zeros(10), saturated=np.zeros(10, bool))
+    assert startup_end(calm, 1.0) == (0.0, False)

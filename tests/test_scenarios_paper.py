@@ -120,6 +120,21 @@ def test_linear_paper_smoke_no_plots(linear_out):
     assert (linear_out / "identification.npz").is_file()
 
 
+def test_a_short_run_is_flagged_in_table_and_summary(linear_out):
+    # 3 s: the window after 1.5 s starts before the stage's start-up ends (1.5-1.9 s)
+    s = json.loads((linear_out / "summary.json").read_text())
+    assert "starts in the start-up transient of 7 of 7 runs" in s["short_run"]
+    for name, r in s["runs"].items():
+        assert r["startup_end_s"] > s["settle_s"], name
+        assert "parameter ratios not meaningful" in r["short_run"], name
+    out = (linear_out / "stdout.txt").read_text()
+    assert "short run: metrics window from 1.5 s" in out
+    assert " %" not in out.split("short run:")[0]          # no ratios printed
+    table = [ln for ln in out.splitlines() if ln.startswith("backstepping") or
+             ln.startswith("pid")]
+    assert len(table) == 7 and all(ln.rstrip().endswith("short run") for ln in table)
+
+
 def test_scenario_prints_table_and_progress(linear_out):
     out, err = (linear_out / "stdout.txt").read_text(), (linear_out / "stderr.txt").read_text()
     assert "backstepping-fuzzy" in out and "RMS err [um]" in out
@@ -132,11 +147,22 @@ def test_settle_option():
     assert ns.settle == 2.5 and ns.jobs == 1 and ns.duration == 40.0
 
 
-def test_rotary_paper_smoke_no_plots(tmp_path):
+def test_rotary_paper_smoke_no_plots(tmp_path, capsys):
     out = tmp_path / "rp"
     rotary_paper.main(["--out", str(out), "--duration", "3", "--no-plots", "--jobs", "1"])
-    _check_summary(out, rotary_paper, "rotary", paper.ROTARY)
+    s = _check_summary(out, rotary_paper, "rotary", paper.ROTARY)
     assert not list(out.glob("*.png"))
+    # the rotary start-up ends at ~0.3 s: a 3 s run is not short, and the literal
+    # regressor, at the limit to the end, is saturating, not short
+    assert s["short_run"] is None
+    assert all(r["short_run"] is None for r in s["runs"].values())
+    assert s["runs"]["backstepping-literal"]["startup_end_s"] > 2.9
+    # the table's current columns are over the metrics window, like the others
+    printed = {ln.split()[0]: ln.split() for ln in capsys.readouterr().out.splitlines()
+               if ln.split() and ln.split()[0] in s["runs"]}
+    for name, r in s["runs"].items():
+        assert float(printed[name][4]) == pytest.approx(r["max_current"], rel=5e-3), name
+    assert s["runs"]["pid"]["max_current"] < s["runs"]["pid"]["max_current_whole_run"] == 1.0
 
 
 def test_rotary_paper_with_plots(tmp_path):

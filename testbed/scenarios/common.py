@@ -3,12 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import contextvars
 import sys
 import time
+from numbers import Real
 
 from ..output import clear_outputs, new_run_dir, previous_outputs, recording, write_json
 
-__all__ = ["build_parser", "main_for", "scenario_main", "print_table"]
+__all__ = ["build_parser", "main_for", "scenario_main", "print_table", "TABLE_FORMATS"]
+
+#: ``--table`` choices: ``plain`` (aligned text) and ``markdown`` (the README's
+#: ``| --- | ---: |`` tables).
+TABLE_FORMATS = ("plain", "markdown")
+
+#: the ``--table`` of the scenario being run (read by :func:`print_table`)
+_TABLE = contextvars.ContextVar("testbed_table_format", default="plain")
 
 
 def build_parser(module) -> argparse.ArgumentParser:
@@ -24,7 +33,7 @@ def build_parser(module) -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
         ``--out``, ``--force``, ``--duration`` (s), ``--seed``,
-        ``--no-plots`` and the scenario's own options.
+        ``--no-plots``, ``--table`` and the scenario's own options.
     """
     ap = argparse.ArgumentParser(prog=f"testbed run {module.NAME}",
                                  description=module.DESCRIPTION)
@@ -38,6 +47,8 @@ def build_parser(module) -> argparse.ArgumentParser:
                     help=f"simulated duration per run, s (default {module.DEFAULT_DURATION:g})")
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    ap.add_argument("--table", choices=TABLE_FORMATS, default="plain",
+                    help="results table format: aligned text or markdown (default plain)")
     if hasattr(module, "add_arguments"):
         module.add_arguments(ap)
     return ap
@@ -96,11 +107,15 @@ def main_for(module, argv=None) -> dict:
         raise SystemExit(f"--seed must be >= 0, got {args.seed}")
     args.out = _output_folder(module.NAME, args.out, args.force)
     t0 = time.perf_counter()
-    with recording(args.out, scenario=module.NAME, testbed_version=__version__):
-        summary = module.run(args)
-        summary.setdefault("scenario", module.NAME)
-        summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
-        write_json(args.out / "summary.json", summary)
+    token = _TABLE.set(args.table)
+    try:
+        with recording(args.out, scenario=module.NAME, testbed_version=__version__):
+            summary = module.run(args)
+            summary.setdefault("scenario", module.NAME)
+            summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
+            write_json(args.out / "summary.json", summary)
+    finally:
+        _TABLE.reset(token)
     print(f"\nwrote {args.out}/summary.json ({summary['wall_time_s']:.1f} s wall)", file=sys.stderr)
     return summary
 
@@ -125,17 +140,82 @@ def scenario_main(module_name: str):
     return main
 
 
-def print_table(rows, headers, floatfmt: str = ".4g", file=None) -> None:
-    """Print ``rows`` (sequences) under ``headers`` as an aligned text table."""
-    def fmt(x):
-        if isinstance(x, float):
-            return format(x, floatfmt)
-        return str(x)
-    cells = [[fmt(x) for x in r] for r in rows]
-    widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h)
-              for i, h in enumerate(headers)]
-    out = file or sys.stdout
-    print("  ".join(h.ljust(w) for h, w in zip(headers, widths)), file=out)
-    print("  ".join("-" * w for w in widths), file=out)
-    for c in cells:
-        print("  ".join(x.ljust(w) for x, w in zip(c, widths)), file=out)
+def _is_number(x) -> bool:
+    return isinstance(x, Real) and not isinstance(x, bool)
+
+
+def _markdown_rule(colwidths, colaligns):
+    """The README's header rule: ``| --- | ---: |`` (a colon marks a right-aligned column)."""
+    cells = []
+    for w, a in zip(colwidths, colaligns or [""] * len(colwidths)):
+        n = max(w - 2, 3)
+        cells.append(" " + ("-" * (n - 1) + ":" if a in ("right", "decimal") else "-" * n) + " ")
+    return "|" + "|".join(cells) + "|"
+
+
+def _formats():
+    from tabulate import DataRow, TableFormat
+
+    row = DataRow("|", "|", "|")
+    markdown = TableFormat(lineabove=None, linebelowheader=_markdown_rule, linebetweenrows=None,
+                           linebelow=None, headerrow=row, datarow=row, padding=1,
+                           with_header_hide=None)
+    return {"plain": "simple", "markdown": markdown}
+
+
+def format_table(rows, headers, floatfmt: str = ".4g", table: str | None = None) -> str:
+    """``rows`` under ``headers`` as a table: numbers right-aligned, text left-aligned.
+
+    Parameters
+    ----------
+    rows : sequence of sequences
+        Cells: numbers are formatted with ``floatfmt``; None (or ``"-"``)
+        shows as ``-`` and leaves a number column numeric.  In markdown a
+        ``|`` in a cell or header is written ``\\|``.
+    headers : sequence of str
+    floatfmt : str
+        Format of the floats (``format`` spec).
+    table : {"plain", "markdown"} or None
+        None: the running scenario's ``--table`` (``plain`` outside one).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> print(format_table([("a", 1.5, None), ("bb", 22.25, 3)], ["x", "|y| [A]", "n"],
+    ...                    table="markdown"))
+    | x   |   \\|y\\| [A] |   n |
+    | --- | ----------: | --: |
+    | a   |         1.5 |   - |
+    | bb  |       22.25 |   3 |
+    """
+    from tabulate import tabulate
+
+    from ..validation import choice
+
+    fmt = choice("--table", _TABLE.get() if table is None else table, TABLE_FORMATS)
+
+    def cell(x):
+        if isinstance(x, str):
+            if x == "-":
+                return None
+            if fmt == "markdown":
+                return x.replace("|", "\\|")       # a literal bar, not a column break
+        return x
+
+    cells = [[cell(x) for x in r] for r in rows]
+    for j in range(len(headers)):
+        column = [r[j] for r in cells if j < len(r)]
+        if not all(x is None or _is_number(x) for x in column):
+            for r in cells:                    # a column of text: its numbers as floatfmt says
+                if j < len(r) and isinstance(r[j], float):
+                    r[j] = format(r[j], floatfmt)
+    return tabulate(cells, headers=[cell(h) for h in headers], tablefmt=_formats()[fmt],
+                    floatfmt=floatfmt, numalign="right", stralign="left", missingval="-")
+
+
+def print_table(rows, headers, floatfmt: str = ".4g", file=None, table: str | None = None) -> None:
+    """Print ``rows`` (sequences) under ``headers`` as a table (see :func:`format_table`)."""
+    print(format_table(rows, headers, floatfmt, table), file=file or sys.stdout)

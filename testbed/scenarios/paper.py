@@ -54,7 +54,7 @@ import numpy as np
 from ..controllers import AdaptiveBackstepping, backstepping_bandwidth
 from ..output import save_figure, write_json, write_npz
 from .common import print_table, scenario_main
-from .records import run_record
+from .records import run_record, short_runs
 from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loop, design_pid,
                      identify, log, settle_window)
 
@@ -143,11 +143,12 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
 
 # ----------------------------------------------------------------------------- the study
 def _fmt_params(rec):
+    """The params column: final values (with the ratio to the ideal ones unless a short run)."""
     names, fin, ide = rec["parameter_names"], rec["parameters_final"], rec["parameters_ideal"]
     if fin is None:
         return "-"
     fin = np.asarray(fin, float)
-    ide = None if ide is None else np.asarray(ide, float)
+    ide = None if ide is None or rec.get("short_run") else np.asarray(ide, float)
     shown = names if len(names) <= 3 else names[:1]
     parts = []
     for j, nm in enumerate(shown):
@@ -229,11 +230,29 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
             _SPEC = None
     runs = {n: runs[n] for n in which}
     recs = {n: recs[n] for n in which}
+    lim = study.parameters["current_limit"]
+    flags = short_runs(runs, lim)
+    for name, flag in flags.items():
+        recs[name].update(startup_end_s=flag["startup_end_s"], short_run=flag["short_run"])
+    short = [n for n, r in recs.items() if r["short_run"]]
+    short_note = advice = None
+    if short:
+        ends = max(recs[n]["startup_end_s"] for n in short)
+        to_end = any(flags[n]["startup_to_the_end"] for n in short)
+        short_note = (f"metrics window from {settle_used:g} s starts in the start-up transient "
+                      f"of {len(short)} of {len(recs)} runs (current at the limit until "
+                      f"{'the end of the run' if to_end else f'{ends:.3g} s'}): their metrics "
+                      f"are the start-up's, parameter ratios not meaningful")
+        advice = ("run longer (--duration)" if to_end else
+                  f"start the metrics window after {ends:.3g} s (--settle; half of --duration "
+                  f"when that is shorter)")
 
     s = study.error_scale
     amp = study.sine[0]
-    rows = [(name, r["rms_error"] * s, r["max_error"] * s, r["rms_current"],
-             r["max_current_whole_run"], r["saturated_fraction"], _fmt_params(r))
+    # every column over the metrics window (t >= settle); whole-run figures are in summary.json
+    rows = [(name, r["rms_error"] * s, r["max_error"] * s, r["rms_current"], r["max_current"],
+             r["saturated_fraction"], _fmt_params(r)) + (("short run" if r["short_run"] else "",)
+                                                          if short else ())
             for name, r in recs.items()]
     print(f"\n{scenario}: {study.kind} axis, x_d = {amp:g} sin({study.sine[1]:g} t + "
           f"{study.sine[2]:.4g}) {study.unit}, {duration:g} s, metrics after {settle_used:g} s; "
@@ -241,11 +260,12 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
           f"PID crossover {fc_hz:.1f} Hz")
     print_table(rows, ["controller", f"RMS err [{study.error_unit}]",
                        f"max err [{study.error_unit}]", "RMS i [A]", "max|i| [A]", "sat frac",
-                       "params final (ideal)"], floatfmt=".3g")
+                       "params final (ideal)"] + (["note"] if short else []), floatfmt=".3g")
+    if short:
+        print(f"\nshort run: {short_note}: {advice}")
 
     if not args.no_plots:
         from ..plots import tracking
-        lim = study.parameters["current_limit"]
         fig = tracking.paper_figures(runs["backstepping-fuzzy"] if "backstepping-fuzzy" in runs
                                      else next(iter(runs.values())),
                                      error_scale=s, error_unit=study.error_unit,
@@ -267,6 +287,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
                       "x0": 0.0},
         "duration_s": duration,
         "settle_s": settle_used,
+        "short_run": short_note,
         "encoder_resolution": study.encoder_resolution,
         "current_limit": study.parameters["current_limit"],
         "backstepping": {"k1": study.k1, "k2": study.k2, "adaptation_time": study.adaptation_time,
