@@ -17,7 +17,6 @@ records); it imports none.
 from __future__ import annotations
 
 import math
-import sys
 import time
 import warnings
 
@@ -54,33 +53,14 @@ def _initial_sample(axis):
     return Sample(axis.t, x, axis.v, 0.0, False)
 
 
-class _Progress:
-    def __init__(self, total, mode):
-        self.total, self.mode = total, mode
-        self.start = time.perf_counter()
-        self.shown = False
-        self.last = self.start
+def _progress_bar(duration, progress):
+    """The loop's bar over simulated time (s): rate in simulated s per wall s, and ETA."""
+    from .progress import bar
 
-    def __call__(self, k):
-        now = time.perf_counter()
-        if self.mode is None:
-            if now - self.start < 2.0 or not sys.stderr.isatty():
-                return
-        elif not self.mode:
-            return
-        if self.shown and now - self.last < 0.25:
-            return
-        self.last = now
-        self.shown = True
-        frac = k / self.total
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\rsimulate [{bar:<30}] {100 * frac:5.1f}%  {now - self.start:6.1f} s")
-        sys.stderr.flush()
-
-    def close(self):
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+    return bar(duration, desc="simulate", unit="s", show=None if progress is None else progress,
+               delay=2.0 if progress is None else 0.0,
+               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s simulated "
+                          "[{elapsed}<{remaining}, {rate_fmt}]")
 
 
 def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None,
@@ -100,8 +80,9 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
     settle : float, default 0.0
         Start of the metrics window, s (0 <= settle < duration).
     progress : bool or None, default None
-        Progress bar on stderr.  None: only when the run has taken more than
-        2 s of wall time and stderr is a terminal.
+        Progress bar on stderr (tqdm: simulated time, rate in simulated s
+        per wall s, ETA).  None: only when the run has taken more than 2 s of
+        wall time and stderr is a terminal; True: always; False: never.
     max_error : float or None, default 1.0
         Divergence limit on the true error ``|x - x_ref|``, m (rad); None: no
         limit.  The run also stops on a non-finite current or state and when
@@ -166,7 +147,8 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
     e1 = np.empty(n) if has_err else None
     e2 = np.empty(n) if has_err else None
 
-    prog = _Progress(n, progress)
+    prog = _progress_bar(n * h, progress)
+    done = 0
     wall0 = time.perf_counter()
     diverged = None
     k = 0
@@ -213,11 +195,13 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
                             f"at t = {sample.t:.6g} s")
                 k += 1
                 break
-            if (k & 1023) == 0:
-                prog(k)
+            if (k & 1023) == 1023:
+                prog.update((k + 1 - done) * h)
+                done = k + 1
         else:
             k = n
     finally:
+        prog.update(max(0, k - done) * h)
         prog.close()
     m = k
     if diverged is not None:

@@ -138,7 +138,8 @@ def test_a_short_run_is_flagged_in_table_and_summary(linear_out):
 def test_scenario_prints_table_and_progress(linear_out):
     out, err = (linear_out / "stdout.txt").read_text(), (linear_out / "stderr.txt").read_text()
     assert "backstepping-fuzzy" in out and "RMS err [um]" in out
-    assert err.count(" s wall, RMS") == len(paper.RUN_ORDER)   # one line per run
+    # stderr is no terminal here: no bar, one summary line for the runs
+    assert "[linear-paper] 7 closed-loop runs in " in err and "\r" not in err
 
 
 def test_settle_option():

@@ -255,5 +255,11 @@ def test_save_npz_roundtrip_and_progress(tmp_path, capsys):
         np.testing.assert_array_equal(d["parameters"], run.parameters)
         assert list(d["parameter_names"]) == ["m_o", "k"]
     axis.reset()
-    tb.simulate(axis, _backstepping(), REF, 0.5, progress=True)
-    assert "simulate [" in capsys.readouterr().err
+    tb.simulate(axis, _backstepping(), REF, 2.5, progress=True)
+    err = capsys.readouterr().err
+    # tqdm's bar: simulated time, elapsed<remaining (ETA) and the rate
+    assert "simulate:" in err and "/2.5 s simulated [" in err and "s/s]" in err
+    assert "2.5/2.5 s simulated" in err                     # updated to the end
+    axis.reset()
+    tb.simulate(axis, _backstepping(), REF, 0.5)            # None: not on a non-terminal
+    assert capsys.readouterr().err == ""

@@ -53,6 +53,7 @@ import numpy as np
 
 from ..controllers import AdaptiveBackstepping, backstepping_bandwidth
 from ..output import save_figure, write_json, write_npz
+from ..progress import bar as progress_bar
 from .common import print_table, scenario_main
 from .records import run_record, short_runs
 from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loop, design_pid,
@@ -205,29 +206,39 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
                                     ident["calibration"].phi, which=which)
     jobs = max(1, min(int(getattr(args, "jobs", 1) or 1), len(which)))
     runs, recs = {}, {}
+    t_runs = time.perf_counter()
+    # a bar over the runs (rate, ETA; only on a terminal), then one summary line
+    bar = progress_bar(len(which), desc=f"[{scenario}] closed-loop runs", unit="run",
+                       leave=False)
 
     def done(name, run, wall):
         run.save_npz(out / f"{name}.npz")
         c, desc = ctrls[name]
         runs[name] = run
         recs[name] = r = run_record(run, desc, study=study, controller=c)
-        log(f"[{scenario}] {name}: {wall:.1f} s wall, RMS "
-            f"{r['rms_error'] * study.error_scale:.3g} {study.error_unit}"
-            + (f"  DIVERGED: {run.diverged}" if run.diverged else ""))
+        if run.diverged:
+            log(f"[{scenario}] {name} DIVERGED: {run.diverged}")
+        bar.set_postfix_str(f"{name}: RMS {r['rms_error'] * study.error_scale:.3g} "
+                            f"{study.error_unit}", refresh=False)
+        bar.update(1)
 
-    if jobs == 1:
-        for name in which:
-            done(*_one_run(spec, name))
-    else:
-        import multiprocessing as mp
-        global _SPEC
-        _SPEC = spec       # inherited by the forked workers (the study is not picklable)
-        try:
-            with mp.get_context("fork").Pool(jobs) as pool:
-                for name, run, wall in pool.imap(_run_worker, which):
-                    done(name, run, wall)
-        finally:
-            _SPEC = None
+    with bar:
+        if jobs == 1:
+            for name in which:
+                done(*_one_run(spec, name))
+        else:
+            import multiprocessing as mp
+            global _SPEC
+            _SPEC = spec       # inherited by the forked workers (the study is not picklable)
+            try:
+                with mp.get_context("fork").Pool(jobs) as pool:
+                    for name, run, wall in pool.imap(_run_worker, which):
+                        done(name, run, wall)
+            finally:
+                _SPEC = None
+    diverged = [n for n in which if runs[n].diverged]
+    log(f"[{scenario}] {len(which)} closed-loop runs in {time.perf_counter() - t_runs:.1f} s "
+        f"wall ({jobs} at a time)" + (f"; diverged: {', '.join(diverged)}" if diverged else ""))
     runs = {n: runs[n] for n in which}
     recs = {n: recs[n] for n in which}
     lim = study.parameters["current_limit"]

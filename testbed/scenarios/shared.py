@@ -14,12 +14,11 @@ metrics window (:func:`settle_window`) and one closed-loop run from
 from __future__ import annotations
 
 import math
-import sys
 import time
 import warnings
 from dataclasses import dataclass, field
 
-from .. import plant
+from .. import plant, progress
 from ..controllers import PID, backstepping_bandwidth
 from ..fuzzy import build_fuzzy_model
 from ..identification import acquire, calibrate_force_constant, fit_static
@@ -108,8 +107,8 @@ ROTARY = AxisStudy(
 
 
 def log(msg):
-    """Print a progress line on stderr (flushed)."""
-    print(msg, file=sys.stderr, flush=True)
+    """Print a progress line on stderr (flushed), above a progress bar that is showing."""
+    progress.write(msg)
 
 
 def settle_window(settle, duration):
