@@ -135,6 +135,39 @@ def test_a_short_run_is_flagged_in_table_and_summary(linear_out):
     assert len(table) == 7 and all(ln.rstrip().endswith("short run") for ln in table)
 
 
+def _readme_tables():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "readme_tables.py"
+    spec = importlib.util.spec_from_file_location("readme_tables", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_readme_tables_print_the_readme_headline_columns(linear_out):
+    from pathlib import Path
+
+    rt = _readme_tables()
+    s = json.loads((linear_out / "summary.json").read_text())
+    text = rt.headline_table(s)
+    lines = text.splitlines()
+    assert lines[0] == ("`testbed run linear-paper --duration 3` (3 s, metrics after 1.5 s, "
+                        "seed 0):")
+    header, rule = lines[2], lines[3]
+    assert [c.strip() for c in header.strip("|").split("|")] == list(rt.HEADERS)
+    assert [c.strip()[-1] for c in rule.strip("|").split("|")] == ["-", ":", ":", ":", "-"]
+    assert len([ln for ln in lines if ln.startswith("| `")]) == len(paper.RUN_ORDER)
+    assert "| **" in text and text.endswith("parameter ratios not meaningful.")
+    # the README's headline table has the same columns
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    first = next(ln for ln in readme.splitlines() if ln.startswith("| run |"))
+    assert [c.strip() for c in first.strip("|").split("|")] == list(rt.HEADERS)
+    assert "python benchmarks/readme_tables.py" in readme
+    assert rt.main([str(linear_out)]) == 0
+
+
 def test_scenario_prints_table_and_progress(linear_out):
     out, err = (linear_out / "stdout.txt").read_text(), (linear_out / "stderr.txt").read_text()
     assert "backstepping-fuzzy" in out and "RMS err [um]" in out

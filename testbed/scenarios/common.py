@@ -163,7 +163,8 @@ def _formats():
     return {"plain": "simple", "markdown": markdown}
 
 
-def format_table(rows, headers, floatfmt: str = ".4g", table: str | None = None) -> str:
+def format_table(rows, headers, floatfmt: str = ".4g", table: str | None = None,
+                 align=None) -> str:
     """``rows`` under ``headers`` as a table: numbers right-aligned, text left-aligned.
 
     Parameters
@@ -177,6 +178,9 @@ def format_table(rows, headers, floatfmt: str = ".4g", table: str | None = None)
         Format of the floats (``format`` spec).
     table : {"plain", "markdown"} or None
         None: the running scenario's ``--table`` (``plain`` outside one).
+    align : sequence of {"left", "right"} or None
+        Per column, overriding the default (e.g. numbers with their units,
+        text that reads as a number).
 
     Returns
     -------
@@ -213,7 +217,8 @@ def format_table(rows, headers, floatfmt: str = ".4g", table: str | None = None)
                 if j < len(r) and isinstance(r[j], float):
                     r[j] = format(r[j], floatfmt)
     return tabulate(cells, headers=[cell(h) for h in headers], tablefmt=_formats()[fmt],
-                    floatfmt=floatfmt, numalign="right", stralign="left", missingval="-")
+                    floatfmt=floatfmt, numalign="right", stralign="left", missingval="-",
+                    colalign=None if align is None else list(align))
 
 
 def print_table(rows, headers, floatfmt: str = ".4g", file=None, table: str | None = None) -> None:

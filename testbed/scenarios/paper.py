@@ -60,7 +60,7 @@ from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loo
                      identify, log, settle_window)
 
 __all__ = ["AxisStudy", "LINEAR", "ROTARY", "add_arguments", "identify", "backstepping_bandwidth",
-           "make_controllers", "run_study", "entry_points", "RUN_ORDER"]
+           "make_controllers", "run_study", "entry_points", "RUN_ORDER", "format_parameters"]
 
 DEFAULT_DURATION = 40.0
 DEFAULT_SETTLE = 10.0
@@ -143,8 +143,20 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
 
 
 # ----------------------------------------------------------------------------- the study
-def _fmt_params(rec):
-    """The params column: final values (with the ratio to the ideal ones unless a short run)."""
+def format_parameters(rec):
+    """A run's final parameters as text: with the ideal ones and the ratio, unless a short run.
+
+    Parameters
+    ----------
+    rec : dict
+        The run's entry of ``summary["runs"]`` (``parameter_names``,
+        ``parameters_final``, ``parameters_ideal``, ``short_run``).
+
+    Returns
+    -------
+    str
+        ``"-"`` for a controller without parameters (the PIDs).
+    """
     names, fin, ide = rec["parameter_names"], rec["parameters_final"], rec["parameters_ideal"]
     if fin is None:
         return "-"
@@ -262,7 +274,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
     amp = study.sine[0]
     # every column over the metrics window (t >= settle); whole-run figures are in summary.json
     rows = [(name, r["rms_error"] * s, r["max_error"] * s, r["rms_current"], r["max_current"],
-             r["saturated_fraction"], _fmt_params(r)) + (("short run" if r["short_run"] else "",)
+             r["saturated_fraction"], format_parameters(r)) + (("short run" if r["short_run"] else "",)
                                                           if short else ())
             for name, r in recs.items()]
     print(f"\n{scenario}: {study.kind} axis, x_d = {amp:g} sin({study.sine[1]:g} t + "
@@ -298,6 +310,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
                       "x0": 0.0},
         "duration_s": duration,
         "settle_s": settle_used,
+        "seed": args.seed,
         "short_run": short_note,
         "encoder_resolution": study.encoder_resolution,
         "current_limit": study.parameters["current_limit"],
