@@ -36,7 +36,7 @@ def test_run_help_shows_the_scenario_options(name, capsys):
     out = capsys.readouterr().out
     assert out.startswith(f"usage: testbed run {name}")
     default = scenarios.load(name).DEFAULT_DURATION
-    for option in ("--out", "--duration", "--seed", "--no-plots"):
+    for option in ("--out", "--force", "--duration", "--seed", "--no-plots", "--table"):
         assert option in out, option
     assert f"(default {default:g})" in out
 
@@ -78,8 +78,11 @@ def test_no_command_prints_help(capsys):
 def test_bad_option_values_exit_with_the_option_name(tmp_path):
     with pytest.raises(SystemExit, match="--duration must be > 0 s"):
         cli.main(["run", "open-loop", "--out", str(tmp_path), "--duration", "0"])
-    with pytest.raises(SystemExit, match="--seed must be >= 0"):
+    with pytest.raises(SystemExit, match="--seed must be an integer >= 0, got -1"):
         cli.main(["run", "open-loop", "--out", str(tmp_path), "--seed", "-1"])
+    with pytest.raises(SystemExit, match="--duration must be finite and > 0 s, got inf"):
+        cli.main(["run", "open-loop", "--out", str(tmp_path), "--duration", "inf"])
+    assert not any(tmp_path.iterdir())                  # nothing written
 
 
 def test_short_run_writes_its_folder(tmp_path, capsys):
@@ -175,6 +178,32 @@ def test_python_dash_m_testbed():
     bad = subprocess.run([sys.executable, "-m", "testbed", "run", "nope"], capture_output=True,
                          text=True, timeout=120)
     assert bad.returncode == 2 and "unknown scenario 'nope'" in bad.stderr
+
+
+def test_a_scenario_npz_loads_as_the_run_it_saved(tmp_path, monkeypatch):
+    # the arrays are compressed (lossless): Run.load gives back the in-memory run bit for bit
+    from testbed.run import Run
+
+    saved, original = {}, Run.save_npz
+
+    def keep(self, path):
+        saved[path] = self
+        original(self, path)
+
+    monkeypatch.setattr(Run, "save_npz", keep)
+    out = tmp_path / "rp"
+    assert cli.main(["run", "rotary-paper", "--out", str(out), "--duration", "0.3",
+                     "--no-plots", "--jobs", "1"]) == 0
+    assert len(saved) == 7
+    for path, run in saved.items():
+        back = Run.load(path)
+        for name in Run._ARRAYS:
+            a, b = getattr(run, name), getattr(back, name)
+            assert (a is None) == (b is None), name
+            if a is not None:
+                assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), (path.name, name)
+        assert (back.settle, back.diverged, back.parameter_names) == \
+            (run.settle, run.diverged, run.parameter_names)
 
 
 def test_table_markdown_is_the_readme_format(tmp_path, capsys):

@@ -9,6 +9,7 @@ import time
 from numbers import Real
 
 from ..output import clear_outputs, new_run_dir, previous_outputs, recording, write_json
+from ..validation import choice, integer, real
 
 __all__ = ["build_parser", "main_for", "scenario_main", "print_table", "TABLE_FORMATS"]
 
@@ -101,10 +102,11 @@ def main_for(module, argv=None) -> dict:
     from .. import __version__
 
     args = build_parser(module).parse_args(argv)
-    if not args.duration > 0:
-        raise SystemExit(f"--duration must be > 0 s, got {args.duration}")
-    if args.seed < 0:
-        raise SystemExit(f"--seed must be >= 0, got {args.seed}")
+    try:
+        args.duration = real("--duration", args.duration, gt=0.0, unit="s")
+        integer("--seed", args.seed, ge=0)
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(str(exc)) from None
     args.out = _output_folder(module.NAME, args.out, args.force)
     t0 = time.perf_counter()
     token = _TABLE.set(args.table)
@@ -196,8 +198,6 @@ def format_table(rows, headers, floatfmt: str = ".4g", table: str | None = None,
     | bb  |       22.25 |   3 |
     """
     from tabulate import tabulate
-
-    from ..validation import choice
 
     fmt = choice("--table", _TABLE.get() if table is None else table, TABLE_FORMATS)
 
