@@ -33,8 +33,13 @@ import numpy as np
 
 from .least_squares import least_squares
 from .output import atomic_path
+from .validation import choice
 
 __all__ = ["Run"]
+
+
+def _f32(a):
+    return a.astype(np.float32) if a.dtype == np.float64 else a
 
 
 @dataclass(eq=False, repr=False)
@@ -187,22 +192,43 @@ class Run:
         }
         return out
 
-    def save_npz(self, path):
-        """Write the arrays to ``path`` (.npz, ``numpy.savez_compressed``), atomically.
+    #: What :meth:`save_npz` keeps with ``arrays="compact"`` (all but ``t`` as float32).
+    COMPACT = ("x_ref", "x_meas", "current", "command", "saturated", "parameters")
 
-        Keys: every array field that is not None, ``settle`` (float64, s),
-        ``diverged`` (str, "" for None) and ``parameter_names`` (if any).
-        Lossless: every array keeps its dtype (float64, bool) and comes back
-        bit for bit; the members are deflate-compressed (a 40 s run at 1 kHz,
-        6.1 MB raw, takes about 5 MB: the low mantissa bits of simulated
-        signals do not compress).  Written through
-        :func:`testbed.output.atomic_path` (a temporary file, then a rename).
+    def save_npz(self, path, arrays: str = "full"):
+        """Write the arrays to ``path`` (.npz, ``numpy.savez_compressed``), atomically.
 
         Parameters
         ----------
         path : str or os.PathLike
+        arrays : {"full", "compact"}, optional
+            ``"full"`` (default): every array field that is not None, lossless
+            (float64, bool), deflate-compressed (a 40 s run at 1 kHz, 6.1 MB
+            raw, takes about 5 MB: the low mantissa bits of simulated signals
+            do not compress).  ``"compact"``: what the tracking figures and
+            metrics need, in float32 where the data allow (about 1.1 MB for
+            the same run): ``t`` as the period count and ``period`` (exact),
+            ``error = x_ref - x`` (float32 of the float64 difference: 6e-8
+            relative, 6e-14 m on a 1 um error), ``x_ref``, ``x_meas``,
+            ``current``, ``command``, ``parameters`` (float32: 6e-8 relative,
+            3e-8 m on the 0.5 m stroke) and ``saturated``; the diagnostic
+            histories (``v``, ``v_est``, ``friction``, ``regressor``,
+            ``D_true``, ``lyapunov``, ``e1``, ``e2``, ``vd_dot``) are left out.
+            Both carry ``settle`` (float64, s), ``diverged`` (str, "" for
+            None) and ``parameter_names`` (if any).  Written through
+            :func:`testbed.output.atomic_path`.
         """
-        data = {k: getattr(self, k) for k in self._ARRAYS if getattr(self, k) is not None}
+        choice("arrays", arrays, ("full", "compact"))
+        if arrays == "full":
+            data = {k: getattr(self, k) for k in self._ARRAYS if getattr(self, k) is not None}
+        else:
+            data = {k: _f32(getattr(self, k)) for k in self.COMPACT
+                    if getattr(self, k) is not None}
+            n = len(self)
+            data["periods"] = np.int64(n)
+            data["period"] = np.float64(self.t[1] - self.t[0] if n > 1 else 0.0)
+            data["t0"] = np.float64(self.t[0] if n else 0.0)
+            data["error"] = _f32(self.x_ref - self.x)
         data["settle"] = np.float64(self.settle)
         data["diverged"] = np.str_(self.diverged or "")
         if self.parameter_names is not None:
@@ -213,13 +239,16 @@ class Run:
 
     @classmethod
     def load(cls, path):
-        """Read a run written by :meth:`save_npz`: compressed, or uncompressed as earlier
-        versions wrote it (``numpy.load`` reads both).
+        """Read a run written by :meth:`save_npz` (full or compact; compressed, or
+        uncompressed as earlier versions wrote it: ``numpy.load`` reads both).
 
-        The arrays come back bit for bit, ``settle`` as a float (s),
-        ``diverged`` as a str or None and ``parameter_names`` as a tuple of
-        str; ``m_o_true``, ``force_constant``, ``controller`` and
-        ``wall_time`` are not in the file and keep their defaults.
+        A full file comes back bit for bit.  A compact one comes back as float64
+        arrays of its float32 values, ``t`` rebuilt exactly (``t0 + k T``) and
+        ``x = x_ref - error``; the fields it does not hold are None.
+        ``settle`` is a float (s), ``diverged`` a str or None and
+        ``parameter_names`` a tuple of str; ``m_o_true``, ``force_constant``,
+        ``controller`` and ``wall_time`` are not in the file and keep their
+        defaults.
 
         Parameters
         ----------
@@ -231,6 +260,12 @@ class Run:
         """
         with np.load(os.fspath(path)) as d:
             kw = {k: d[k] for k in cls._ARRAYS if k in d.files}
+            if "periods" in d.files:                      # compact
+                kw = {k: (v.astype(float) if v.dtype == np.float32 else v)
+                      for k, v in kw.items()}
+                n = int(d["periods"])
+                kw["t"] = float(d["t0"]) + np.arange(n) * float(d["period"])
+                kw["x"] = kw["x_ref"] - d["error"].astype(float)
             kw["settle"] = float(d["settle"])
             kw["diverged"] = str(d["diverged"]) or None
             if "parameter_names" in d.files:

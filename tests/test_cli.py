@@ -186,9 +186,9 @@ def test_a_scenario_npz_loads_as_the_run_it_saved(tmp_path, monkeypatch):
 
     saved, original = {}, Run.save_npz
 
-    def keep(self, path):
+    def keep(self, path, arrays="full"):
         saved[path] = self
-        original(self, path)
+        original(self, path, arrays="full")
 
     monkeypatch.setattr(Run, "save_npz", keep)
     out = tmp_path / "rp"
@@ -275,3 +275,24 @@ def test_short_run_rule():
     from testbed.run import Run
     calm = Run(t=np.arange(10) * 0.1, command=np.zeros(10), saturated=np.zeros(10, bool))
     assert startup_end(calm, 1.0) == (0.0, False)
+
+
+def test_compact_arrays_load_within_float32_and_t_exact(tmp_path):
+    """The scenarios' default "compact" npz: t rebuilt exactly, x = x_ref - error to
+    float32 of the error (6e-8 relative), the other kept signals to float32."""
+    import testbed as tb
+    from testbed.run import Run
+
+    axis = tb.LinearStage()
+    axis.reset()
+    run = tb.simulate(axis, tb.PID.design(2.5, 10.0, 4.0, crossover_hz=20, period=1e-3),
+                      tb.Sine(0.1, 2.0), 1.0, settle=0.5)
+    run.save_npz(tmp_path / "c.npz", arrays="compact")
+    back = Run.load(tmp_path / "c.npz")
+    assert back.t.tobytes() == run.t.tobytes()
+    for name in ("x_ref", "x_meas", "current", "command"):
+        np.testing.assert_array_equal(getattr(back, name),
+                                      getattr(run, name).astype(np.float32).astype(float))
+    np.testing.assert_allclose(back.error, run.error, rtol=6e-8, atol=1e-13)
+    assert back.friction is None and back.regressor is None
+    assert back.metrics()["rms_error"] == pytest.approx(run.metrics()["rms_error"], rel=1e-6)

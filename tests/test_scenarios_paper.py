@@ -108,7 +108,7 @@ def linear_out(tmp_path_factory):
     out = tmp_path_factory.mktemp("linear-paper")
     so, se = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(so), contextlib.redirect_stderr(se):
-        linear_paper.main(["--out", str(out), "--duration", "3", "--no-plots"])
+        linear_paper.main(["--out", str(out), "--duration", "3", "--no-plots", "--arrays", "full"])
     (out / "stdout.txt").write_text(so.getvalue())
     (out / "stderr.txt").write_text(se.getvalue())
     return out
@@ -183,7 +183,8 @@ def test_settle_option():
 
 def test_rotary_paper_smoke_no_plots(tmp_path, capsys):
     out = tmp_path / "rp"
-    rotary_paper.main(["--out", str(out), "--duration", "3", "--no-plots", "--jobs", "1"])
+    rotary_paper.main(["--out", str(out), "--duration", "3", "--no-plots", "--jobs", "1",
+                      "--arrays", "full"])
     s = _check_summary(out, rotary_paper, "rotary", paper.ROTARY)
     assert not list(out.glob("*.png"))
     # the rotary start-up ends at ~0.3 s: a 3 s run is not short, and the literal

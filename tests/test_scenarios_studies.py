@@ -52,7 +52,7 @@ def test_model_accuracy_end_to_end_with_plots(tmp_path):
     # 3 s with the window after 2 s: past the start saturation (~1.7 s on the stage),
     # so the current in the window is the unclipped control law (30)
     out = tmp_path / "ma"
-    s = model_accuracy.main(["--out", str(out), "--duration", "3", "--settle", "2",
+    s = model_accuracy.main(["--out", str(out), "--duration", "3", "--settle", "2", "--arrays", "full",
                              "--deltas", "1,0.1"])
     disk = json.loads((out / "summary.json").read_text())
     assert disk["scenario"] == "model-accuracy" and disk["axis"] == "linear"

@@ -48,6 +48,10 @@ def build_parser(module) -> argparse.ArgumentParser:
                     help=f"simulated duration per run, s (default {module.DEFAULT_DURATION:g})")
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    ap.add_argument("--arrays", choices=("compact", "full"), default="compact",
+                    help="run arrays in the .npz files: 'compact' (default; float32 tracking "
+                         "signals and parameters, about 1 MB per 40 s run) or 'full' (every "
+                         "signal, lossless float64)")
     ap.add_argument("--table", choices=TABLE_FORMATS, default="plain",
                     help="results table format: aligned text or markdown (default plain)")
     if hasattr(module, "add_arguments"):

@@ -209,7 +209,7 @@ def run(args) -> dict:
         base = study.new_axis(args.seed)
         axis = FrictionDrift(base, schedule, every=args.every) if drifting else base
         r = shared.closed_loop(study, c, duration, settle=settle, axis=axis)
-        r.save_npz(out / f"{name}.npz")
+        r.save_npz(out / f"{name}.npz", arrays=getattr(args, "arrays", "compact"))
         runs[name] = r
         recs[name] = run_record(r, desc)
         if drifting:

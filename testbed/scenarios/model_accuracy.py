@@ -196,7 +196,7 @@ def run(args) -> dict:
             kw["initial"] = None        # m_oN, then the fitted theta
         c = AdaptiveBackstepping(study.k1, study.k2, **kw)
         r = shared.closed_loop(study, c, duration, settle=settle, seed=args.seed)
-        r.save_npz(out / f"{name}.npz")
+        r.save_npz(out / f"{name}.npz", arrays=getattr(args, "arrays", "compact"))
         runs[name] = r
         models[name] = model
         w = r.t >= settle

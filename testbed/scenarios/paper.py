@@ -224,7 +224,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
                        leave=False)
 
     def done(name, run, wall):
-        run.save_npz(out / f"{name}.npz")
+        run.save_npz(out / f"{name}.npz", arrays=getattr(args, "arrays", "compact"))
         c, desc = ctrls[name]
         runs[name] = run
         recs[name] = r = run_record(run, desc, study=study, controller=c)
