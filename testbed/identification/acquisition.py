@@ -10,6 +10,7 @@ real run has.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -134,9 +135,70 @@ def acquire(axis: Axis, observer: FrictionObserver | None = None, excitation=Non
     of = real("outlier_fraction", outlier_fraction, ge=0.0, lt=0.5)
     choice("velocity", velocity, ("observer", "encoder"))
     known_load = real("known_load", known_load, unit="N")
+    plan = acquisition_plan(axis, observer, excitation, n, force_constant, warmup)
+    rng = acquisition_rng(seed)
+    observer, vref, phi, N = plan.observer, plan.vref, plan.phi, plan.vref.size
+    T = axis.control_period
+    report = progress_reporter(progress)
+    loop = VelocityLoop(axis, bandwidth)
+    s = axis.reset(0.0)
+    loop.reset()
+    if plan.move:
+        s = move_to(axis, loop, plan.x_start, plan.v_move, s)
+    observer.reset(s.v, 0.0)
+    ts, xs, vs, cur, ve, fe = (np.empty(N) for _ in range(6))
+    step, upd = axis.step, observer.update
+    chunk = max(1, N // 20)
+    for k in range(N):
+        if k % chunk == 0:
+            report(k / N, f"acquire: {k * T:.1f} / {N * T:.1f} s")
+        s = step(loop(vref[k], s.v))
+        f = upd(s.v, phi * s.current - known_load)
+        ts[k], xs[k], vs[k], cur[k], ve[k], fe[k] = s.t, s.x, s.v, s.current, observer.v_est, f
+    report(1.0, "acquire: done")
+    idx = draw_indices(rng, plan.n_warm, N, n)
+    data, out = sampled_data(rng, plan, axis.kind, of, xs[idx],
+                             ve[idx] if velocity == "observer" else vs[idx], fe[idx])
+    if not details:
+        return data
+    return data, AcquisitionRecord(t=ts, x=xs, v=vs, current=cur, v_ref=vref, v_est=ve,
+                                   f_est=fe, indices=idx, outliers=out, observer=observer)
+
+
+class AcquisitionPlan(NamedTuple):
+    """What :func:`acquire` runs on an axis (see :func:`acquisition_plan`).
+
+    Attributes
+    ----------
+    observer : FrictionObserver
+    excitation : SpeedSweep or similar
+    vref : ndarray
+        The velocity reference per control period, m/s (its length is the run's).
+    move : bool
+        Whether the axis first moves to ``x_start`` (m), at ``v_move`` (m/s).
+    x_start, v_move : float
+    n_warm : int
+        Periods of warmup excluded from the sampling.
+    phi : float
+        Force constant that turns current into thrust, N/A.
+    units : str
+        "nominal" or "true".
+    """
+
+    observer: FrictionObserver
+    excitation: object
+    vref: np.ndarray
+    move: bool
+    x_start: float
+    v_move: float
+    n_warm: int
+    phi: float
+    units: str
+
+
+def acquisition_plan(axis, observer, excitation, n, force_constant, warmup) -> AcquisitionPlan:
+    """The checked :class:`AcquisitionPlan` of :func:`acquire` (its defaults and checks)."""
     phi, units = thrust_constant(axis, force_constant)
-    rng = (seed if isinstance(seed, np.random.Generator)
-           else np.random.default_rng(check_seed("seed", seed)))
     T = axis.control_period
     if observer is None:
         observer = FrictionObserver(axis.mass_nominal, poles=DEFAULT_POLES, period=T)
@@ -168,39 +230,41 @@ def acquire(axis: Axis, observer: FrictionObserver | None = None, excitation=Non
     if N - n_warm < n:
         raise ValueError(f"n={n} triples need at least {n} periods after the warmup; the "
                          f"excitation has {N - n_warm}: lengthen it or lower n")
-    report = progress_reporter(progress)
-    loop = VelocityLoop(axis, bandwidth)
-    s = axis.reset(0.0)
-    loop.reset()
-    if axis.stroke is not None and abs(x_start) > 1e-4:
-        s = move_to(axis, loop, x_start, 0.2 * vmax, s)
-    observer.reset(s.v, 0.0)
-    ts, xs, vs, cur, ve, fe = (np.empty(N) for _ in range(6))
-    step, upd = axis.step, observer.update
-    chunk = max(1, N // 20)
-    for k in range(N):
-        if k % chunk == 0:
-            report(k / N, f"acquire: {k * T:.1f} / {N * T:.1f} s")
-        s = step(loop(vref[k], s.v))
-        f = upd(s.v, phi * s.current - known_load)
-        ts[k], xs[k], vs[k], cur[k], ve[k], fe[k] = s.t, s.x, s.v, s.current, observer.v_est, f
-    report(1.0, "acquire: done")
+    return AcquisitionPlan(observer=observer, excitation=excitation, vref=vref,
+                           move=axis.stroke is not None and abs(x_start) > 1e-4,
+                           x_start=x_start, v_move=0.2 * vmax, n_warm=n_warm, phi=phi,
+                           units=units)
+
+
+def acquisition_rng(seed) -> np.random.Generator:
+    """The generator of an acquisition's sampling and outliers: ``seed`` (an integer >= 0 or
+    None) or a Generator itself."""
+    return (seed if isinstance(seed, np.random.Generator)
+            else np.random.default_rng(check_seed("seed", seed)))
+
+
+def draw_indices(rng, n_warm, N, n) -> np.ndarray:
+    """The periods sampled: one drawn from each of ``n`` equal bins of periods ``n_warm..N``
+    (the first draws of ``rng``; increasing when ``N - n_warm >= n``)."""
     edges = np.linspace(n_warm, N, n + 1)
     lo_i = np.ceil(edges[:-1]).astype(int)
     hi_i = np.maximum(np.ceil(edges[1:]).astype(int), lo_i + 1)
-    idx = rng.integers(lo_i, hi_i)
-    f_out = fe[idx].copy()
-    k_out = int(round(of * n))
+    return rng.integers(lo_i, hi_i)
+
+
+def sampled_data(rng, plan, kind, outlier_fraction, x, v, f):
+    """``(FrictionData, outliers)`` from the sampled positions ``x`` (m), velocities ``v``
+    (m/s) and observer frictions ``f`` (N), with ``round(outlier_fraction * n)`` outliers
+    drawn from ``rng`` after :func:`draw_indices`."""
+    n = f.size
+    f_out = f.copy()
+    k_out = int(round(outlier_fraction * n))
     out = np.sort(rng.choice(n, size=k_out, replace=False)) if k_out else np.array([], int)
     if k_out:
         big = float(np.max(np.abs(f_out)))
         sign = rng.choice([-1.0, 1.0], size=k_out)
         f_out[out] += sign * rng.uniform(0.5, 2.0, size=k_out) * big
-    vv = ve[idx] if velocity == "observer" else vs[idx]
-    data = FrictionData(xs[idx], vv, f_out, units=units,
-                        source=f"acquire({axis.kind}, {excitation!r}, n={n}, "
-                               f"outliers={k_out}, phi={phi:g})")
-    if not details:
-        return data
-    return data, AcquisitionRecord(t=ts, x=xs, v=vs, current=cur, v_ref=vref, v_est=ve,
-                                   f_est=fe, indices=idx, outliers=out, observer=observer)
+    data = FrictionData(x, v, f_out, units=plan.units,
+                        source=f"acquire({kind}, {plan.excitation!r}, n={n}, "
+                               f"outliers={k_out}, phi={plan.phi:g})")
+    return data, out

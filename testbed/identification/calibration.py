@@ -131,14 +131,7 @@ def calibrate_force_constant(axis: Axis, known_force: float, *,
     12.0
     """
     check_axis(axis)
-    fk = real("known_force", known_force, unit="N")
-    if fk == 0.0:
-        raise ValueError(f"known_force must be non-zero N, got {known_force!r}")
-    settle = positive("settle", settle, "s")
-    hold = positive("hold", hold, "s")
-    if speeds is None:
-        speeds = (0.05, 0.1) if axis.kind == "linear" else (0.5, 1.0)
-    sp = check_speeds(axis, speeds, True, settle, hold, None)
+    fk, settle, hold, sp = calibration_inputs(axis, known_force, speeds, settle, hold)
     if loaded_axis is None:
         loaded_axis = with_load(axis, fk)
     else:
@@ -149,12 +142,31 @@ def calibrate_force_constant(axis: Axis, known_force: float, *,
                         progress=half(0.0, 0.5), label="calibration (free)")
     loaded = run_plateaus(loaded_axis, sp, settle=settle, hold=hold, bandwidth=bandwidth,
                           progress=half(0.5, 1.0), label="calibration (loaded)")
+    return calibration_result(axis.force_constant_nominal, fk, sp, free, loaded)
+
+
+def calibration_inputs(axis, known_force, speeds, settle, hold):
+    """The checked ``(known_force N, settle s, hold s, plateau speeds m/s)`` of a
+    calibration of ``axis`` (:func:`calibrate_force_constant`'s defaults and checks)."""
+    fk = real("known_force", known_force, unit="N")
+    if fk == 0.0:
+        raise ValueError(f"known_force must be non-zero N, got {known_force!r}")
+    settle = positive("settle", settle, "s")
+    hold = positive("hold", hold, "s")
+    if speeds is None:
+        speeds = (0.05, 0.1) if axis.kind == "linear" else (0.5, 1.0)
+    return fk, settle, hold, check_speeds(axis, speeds, True, settle, hold, None)
+
+
+def calibration_result(phi_nominal, fk, sp, free, loaded) -> ForceConstantCalibration:
+    """``phi = F_k / mean(delta_i)`` from the free and loaded plateaus (:func:`run_plateaus`
+    entries at the speeds ``sp``, m/s) of a drive with nameplate ``phi_nominal`` (N/A)."""
     di = np.array([b[2] - a[2] for a, b in zip(free, loaded)])
     if np.any(np.sign(di) != np.sign(fk)):
         raise RuntimeError(f"the loaded currents do not differ from the free ones in the "
                            f"direction of known_force={fk:g} (delta_i = {di}); was the load "
                            f"applied?")
     phi = fk / float(np.mean(di))
-    return ForceConstantCalibration(phi=phi, phi_nominal=axis.force_constant_nominal,
+    return ForceConstantCalibration(phi=phi, phi_nominal=phi_nominal,
                                     known_force=fk, speeds=sp, delta_i=di,
                                     phi_spread=float(np.std(fk / di)))

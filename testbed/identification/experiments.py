@@ -12,14 +12,16 @@ never read.
   encoder's (second method; the fit is :func:`.fits.fit_constant_force`).
 
 The helpers :func:`move_to`, :func:`check_speeds` and :func:`run_plateaus`
-serve the calibration and the acquisition too.
+(and the timing rules they share with :mod:`.batch`: :func:`plateau_plan`,
+:func:`plateau_start`, :func:`move_gain`, ...) serve the calibration and the
+acquisition too.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -35,31 +37,58 @@ from .progress import progress_reporter
 __all__ = ["constant_speed_test", "constant_force_test"]
 
 
-def move_to(axis, loop, x_target, v_move, sample, *, tol=None, max_time=30.0):
+#: :func:`move_to` ends when the axis has stood within its tolerance, slower than
+#: ``MOVE_STILL_SPEED * v_move``, for more than ``MOVE_STILL_TIME`` s.
+MOVE_STILL_SPEED = 0.05
+MOVE_STILL_TIME = 0.05
+#: Longest :func:`move_to`, s.
+MOVE_MAX_TIME = 30.0
+
+
+def move_gain(bandwidth):
+    """Gain of :func:`move_to`'s position loop, 1/s: 5x slower than a velocity loop of
+    ``bandwidth`` (Hz)."""
+    return 4.0 * math.pi * bandwidth / 10.0
+
+
+def move_tolerance(encoder_resolution, v_move):
+    """Default position tolerance of :func:`move_to`, m: 5 encoder counts (``None``: exact
+    encoder), at least ``1e-4 s * v_move`` (m/s)."""
+    return max(5.0 * (encoder_resolution or 0.0), 1e-4 * v_move)
+
+
+def move_failed(x_target, max_time, x):
+    """The RuntimeError of a move to ``x_target`` (m) that did not end within ``max_time``
+    (s); ``x`` (m) is where the axis is."""
+    return RuntimeError(f"could not move the axis to x = {x_target:g} within {max_time:g} s "
+                        f"(now at {x:g}); is the current limit too low for the friction?")
+
+
+def move_to(axis, loop, x_target, v_move, sample, *, tol=None, max_time=MOVE_MAX_TIME):
     """Move to ``x_target`` (m) by a P loop around the velocity ``loop``; return the last sample.
 
-    The position loop is 5x slower than the velocity loop, its speed limited to
-    ``v_move`` (m/s); the move ends when the axis has stood within ``tol`` (m;
-    default 5 encoder counts) for 50 ms.  ``sample`` is the axis' current
-    sample.  RuntimeError after ``max_time`` (s).
+    The position loop is 5x slower than the velocity loop (:func:`move_gain`),
+    its speed limited to ``v_move`` (m/s); the move ends when the axis has
+    stood within ``tol`` (m; default :func:`move_tolerance`) for
+    :data:`MOVE_STILL_TIME`.  ``sample`` is the axis' current sample.
+    RuntimeError after ``max_time`` (s).
     """
     T = axis.control_period
-    kx = 4.0 * math.pi * loop.bandwidth / 10.0      # position loop 5x slower than velocity
-    tol = tol if tol is not None else max(5.0 * (axis.encoder_resolution or 0.0), 1e-4 * v_move)
+    kx = move_gain(loop.bandwidth)
+    tol = tol if tol is not None else move_tolerance(axis.encoder_resolution, v_move)
     s = sample
     still = 0
     for _ in range(int(max_time / T)):
         err = x_target - s.x
         vr = max(-v_move, min(v_move, kx * err))
         s = axis.step(loop(vr, s.v))
-        if abs(err) < tol and abs(s.v) < 0.05 * v_move:
+        if abs(err) < tol and abs(s.v) < MOVE_STILL_SPEED * v_move:
             still += 1
-            if still > int(0.05 / T):
+            if still > int(MOVE_STILL_TIME / T):
                 return s
         else:
             still = 0
-    raise RuntimeError(f"could not move the axis to x = {x_target:g} within {max_time:g} s "
-                       f"(now at {s.x:g}); is the current limit too low for the friction?")
+    raise move_failed(x_target, max_time, s.x)
 
 
 def check_speeds(axis, speeds, both_directions, settle, hold, max_speed):
@@ -90,6 +119,58 @@ def check_speeds(axis, speeds, both_directions, settle, hold, max_speed):
     return sp
 
 
+class PlateauPlan(NamedTuple):
+    """How :func:`run_plateaus` times its plateaus (see :func:`plateau_plan`).
+
+    Attributes
+    ----------
+    n_settle, n_hold : int
+        Control periods settling and averaging per plateau.
+    n_edge : int
+        Periods averaged at each end of a hold for the speed change.
+    v_move : float
+        Speed of the moves between plateaus, m/s.
+    """
+
+    n_settle: int
+    n_hold: int
+    n_edge: int
+    v_move: float
+
+
+def plateau_plan(kind, control_period, speeds, settle, hold):
+    """The :class:`PlateauPlan` of plateaus at ``speeds`` (m/s) of ``settle`` + ``hold`` s
+    on an axis of ``kind`` with ``control_period`` (s)."""
+    T = control_period
+    n_hold = max(10, round(hold / T))
+    return PlateauPlan(n_settle=max(1, round(settle / T)), n_hold=n_hold,
+                       n_edge=max(1, min(20, n_hold // 10)),
+                       v_move=min(0.1 * MAX_SPEED.get(kind, 0.5) * 2.0,
+                                  max(abs(v) for v in speeds)))
+
+
+def plateau_start(v, settle, hold):
+    """``(x_start, slack)``, m: where a plateau at ``v`` (m/s) starts on an axis with end
+    stops (centred on the stroke), and how far from it the axis may be without a move."""
+    travel = abs(v) * (settle + hold)
+    return -math.copysign(0.5 * travel, v), 0.05 * travel + 1e-4
+
+
+def plateau_result(xs, vs, cur, x_first, sat, T, n_edge):
+    """One entry of :func:`run_plateaus` from a hold's encoder positions ``xs`` (m),
+    velocities ``vs`` (m/s) and currents ``cur`` (A), the position before it ``x_first``
+    (m), whether it saturated, the control period ``T`` (s) and :attr:`PlateauPlan.n_edge`."""
+    v_mean = (xs[-1] - x_first) / (xs.size * T)     # exact mean of the encoder velocity
+    dv = float(np.mean(vs[-n_edge:]) - np.mean(vs[:n_edge]))
+    return (float(np.mean(xs)), float(v_mean), float(np.mean(cur)), dv, sat)
+
+
+def warn_saturated(label, v, stacklevel):
+    """The RuntimeWarning of a plateau at ``v`` (m/s) whose current saturated."""
+    warnings.warn(f"{label}: the current saturated during the plateau at {v:g}; its "
+                  "friction value is unreliable", RuntimeWarning, stacklevel=stacklevel + 1)
+
+
 def run_plateaus(axis, speeds, *, settle, hold, bandwidth, progress, label):
     """Run constant-speed plateaus under a :class:`VelocityLoop` of ``bandwidth`` (Hz).
 
@@ -100,23 +181,20 @@ def run_plateaus(axis, speeds, *, settle, hold, bandwidth, progress, label):
     naming ``label``).
     """
     T = axis.control_period
-    n_settle = max(1, round(settle / T))
-    n_hold = max(10, round(hold / T))
+    plan = plateau_plan(axis.kind, T, speeds, settle, hold)
+    n_hold = plan.n_hold
     loop = VelocityLoop(axis, bandwidth)
     s = axis.reset(0.0)
     loop.reset()
-    v_move = min(0.1 * MAX_SPEED.get(axis.kind, 0.5) * 2.0, max(abs(v) for v in speeds))
-    n_edge = max(1, min(20, n_hold // 10))
     out = []
     report = progress_reporter(progress)
     for k, v in enumerate(speeds):
         report(k / len(speeds), f"{label}: plateau {k + 1}/{len(speeds)} at {v:+.4g}")
         if axis.stroke is not None:
-            travel = abs(v) * (settle + hold)
-            x_start = -math.copysign(0.5 * travel, v)
-            if abs(s.x - x_start) > 0.05 * travel + 1e-4:
-                s = move_to(axis, loop, x_start, v_move, s)
-        for _ in range(n_settle):
+            x_start, slack = plateau_start(v, settle, hold)
+            if abs(s.x - x_start) > slack:
+                s = move_to(axis, loop, x_start, plan.v_move, s)
+        for _ in range(plan.n_settle):
             s = axis.step(loop(v, s.v))
         xs = np.empty(n_hold)
         vs = np.empty(n_hold)
@@ -128,11 +206,8 @@ def run_plateaus(axis, speeds, *, settle, hold, bandwidth, progress, label):
             xs[j], vs[j], cur[j] = s.x, s.v, s.current
             sat |= s.saturated
         if sat:
-            warnings.warn(f"{label}: the current saturated during the plateau at {v:g}; its "
-                          "friction value is unreliable", RuntimeWarning, stacklevel=3)
-        v_mean = (xs[-1] - x_first) / (n_hold * T)     # exact mean of the encoder velocity
-        dv = float(np.mean(vs[-n_edge:]) - np.mean(vs[:n_edge]))
-        out.append((float(np.mean(xs)), float(v_mean), float(np.mean(cur)), dv, sat))
+            warn_saturated(label, v, stacklevel=3)
+        out.append(plateau_result(xs, vs, cur, x_first, sat, T, plan.n_edge))
     report(1.0, f"{label}: done")
     return out
 
