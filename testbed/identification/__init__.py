@@ -50,6 +50,8 @@ from ..controllers.velocity import VelocityLoop
 from ..trajectories import SpeedSweep
 from .acquisition import DEFAULT_POLES, AcquisitionRecord, acquire
 from .axes import MAX_SPEED, with_load
+from .batch import (PlantIdentification, acquire_batch, calibrate_force_constant_batch,
+                    identify_batch)
 from .calibration import ForceConstantCalibration, calibrate_force_constant
 from .experiments import constant_force_test, constant_speed_test
 from .fits import ConstantForceFit, StribeckFit, fit_constant_force, fit_static
@@ -57,4 +59,6 @@ from .fits import ConstantForceFit, StribeckFit, fit_constant_force, fit_static
 __all__ = ["VelocityLoop", "SpeedSweep", "AcquisitionRecord", "ConstantForceFit",
            "constant_speed_test", "constant_force_test", "calibrate_force_constant", "acquire",
            "fit_static", "fit_constant_force", "with_load", "StribeckFit",
-           "ForceConstantCalibration", "MAX_SPEED", "DEFAULT_POLES"]
+           "ForceConstantCalibration", "MAX_SPEED", "DEFAULT_POLES",
+           "calibrate_force_constant_batch", "acquire_batch", "identify_batch",
+           "PlantIdentification"]
