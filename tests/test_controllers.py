@@ -52,6 +52,70 @@ def test_pid_design_margins_equal_python_control(method):
         assert rep["crossover_hz"] == pytest.approx(30.0, rel=0.03)
 
 
+def _independent_loop(rep, method):
+    """L = C P rebuilt from the reported gains: the PID as a transfer function, sampled."""
+    kp, ki, kd, tau = rep["kp"], rep["ki"], rep["kd"], rep["tau"]
+    C = ct.sample_system(ct.tf([kd + kp * tau, kp + ki * tau, ki], [tau, 1.0, 0.0]), H,
+                         method=method)
+    Pd = ct.sample_system(ct.tf([P["force_constant_nominal"]], [P["mass_nominal"], P["B"], 0.0]),
+                          H, method="zoh")
+    return ct.series(C, Pd)
+
+
+@pytest.mark.parametrize("method", ["tustin", "zoh"])
+def test_pid_design_reports_both_gain_margins_and_ms(method):
+    pid = _design(crossover_hz=58.0, method=method)
+    rep = pid.design_report
+    L = _independent_loop(rep, method)
+    gm, pm, sm, wpc, wgc, wms = (np.atleast_1d(a) for a in ct.stability_margins(L, returnall=True))
+    lower, upper = gm < 1.0, gm > 1.0
+    # the binding margins: the largest gain reduction below 1, the smallest increase above
+    # (python-control also lists a -196 dB "crossover" at 0.002 Hz where the phase only
+    # tends to -180 deg; the largest gm < 1 is not it)
+    gl, fl = gm[lower].max(), wpc[lower][np.argmax(gm[lower])] / (2 * math.pi)
+    gu, fu = gm[upper].min(), wpc[upper][np.argmin(gm[upper])] / (2 * math.pi)
+    assert rep["gain_margin_lower_db"] == pytest.approx(20 * math.log10(gl), abs=1e-4)
+    assert rep["gain_margin_lower_hz"] == pytest.approx(fl, rel=1e-6)
+    assert rep["gain_margin_upper_db"] == pytest.approx(20 * math.log10(gu), abs=1e-4)
+    assert rep["gain_margin_upper_hz"] == pytest.approx(fu, rel=1e-6)
+    assert rep["gain_margin_lower_reason"] is None and rep["gain_margin_upper_reason"] is None
+    assert rep["phase_margin_deg"] == pytest.approx(pm.min(), abs=1e-4)
+    assert rep["crossover_hz"] == pytest.approx(wgc[np.argmin(pm)] / (2 * math.pi), rel=1e-6)
+    # Ms = max |S| = 1 / min |1 + L|; checked on a fine grid of the sensitivity itself
+    assert rep["sensitivity_peak"] == pytest.approx(1.0 / sm.min(), rel=1e-6)
+    assert rep["sensitivity_peak_hz"] == pytest.approx(wms[np.argmin(sm)] / (2 * math.pi),
+                                                       rel=1e-4)
+    w = np.geomspace(1.0, math.pi / H * (1 - 1e-6), 20000)
+    S = np.abs(ct.frequency_response(ct.feedback(1, L), w).complex).ravel()
+    assert rep["sensitivity_peak"] == pytest.approx(S.max(), rel=1e-3)
+    assert rep["sensitivity_peak"] >= S.max() * (1 - 1e-9)
+    # what the margins mean: the loop gain k L stays stable for k strictly between
+    # the two margins and goes unstable just outside them
+    def stable(k):
+        return bool(np.all(np.abs(ct.poles(ct.feedback(k * L, 1))) < 1.0))
+    assert rep["closed_loop_stable"] and stable(1.0)
+    assert stable(1.02 * gl) and not stable(0.98 * gl)
+    assert stable(0.98 * gu) and not stable(1.02 * gu)
+    # the design's loop is the one the test rebuilt
+    Lw = ct.frequency_response(pid.design_loop, w[::500]).complex.ravel()
+    np.testing.assert_allclose(Lw, ct.frequency_response(L, w[::500]).complex.ravel(), rtol=1e-6)
+
+
+def test_loop_margins_that_do_not_exist_are_none_with_a_reason():
+    from testbed.controllers.pid import loop_margins
+    m = loop_margins(ct.tf([4.0], [1.0, 3.0, 3.0, 1.0]))       # 4 / (s + 1)^3
+    assert m["gain_margin_lower_db"] is None and "lowered" in m["gain_margin_lower_reason"]
+    assert m["gain_margin_upper_db"] == pytest.approx(20 * math.log10(2.0), abs=1e-9)
+    assert m["gain_margin_db"] == m["gain_margin_upper_db"]
+    m = loop_margins(ct.tf([10.0], [1.0, 0.0]))                 # 10 / s: no phase crossover
+    assert m["gain_margin_lower_db"] is None and m["gain_margin_upper_db"] is None
+    assert "raised" in m["gain_margin_upper_reason"] and m["gain_margin_db"] == math.inf
+    assert m["phase_margin_deg"] == pytest.approx(90.0) and m["closed_loop_stable"]
+    assert m["crossover_hz"] == pytest.approx(10.0 / (2 * math.pi))
+    with pytest.raises(TypeError, match="SISO"):
+        loop_margins("not a system")
+
+
 def _pid_inputs(n, seed):
     rng = np.random.default_rng(seed)
     t = np.arange(n) * H

@@ -20,8 +20,9 @@ import numpy as np
 
 from ..validation import choice, nonnegative, positive, real
 from .base import Controller, model_function
+from .loop import loop_margins, loop_response
 
-__all__ = ["PID"]
+__all__ = ["PID", "loop_margins", "loop_response"]
 
 _METHODS = ("tustin", "zoh")
 
@@ -78,7 +79,13 @@ class PID(Controller):
     loop_controller : control.StateSpace
         Discrete single-input map from ``-x`` to ``u`` (for loop analysis).
     design_report : dict or None
-        Set by :meth:`design`.
+        Set by :meth:`design` (the keys are listed there).
+    design_plant, design_loop : control.StateSpace or None
+        Set by :meth:`design`: the ZOH-sampled nominal plant ``phi_N / (m_N
+        s^2 + B_N s)`` (current -> position) and the open loop ``L = C P``
+        (``loop_controller`` in series with it, discrete, ``dt = period``)
+        the margins are computed on; :func:`loop_response` gives its
+        frequency responses.
 
     Examples
     --------
@@ -136,6 +143,7 @@ class PID(Controller):
             tracking_time = max(Tt, h)
         self.tracking_time = positive("tracking_time", tracking_time, "s")
         self.design_report = None
+        self.design_plant = self.design_loop = None
         self._build()
         self.reset()
 
@@ -270,9 +278,17 @@ class PID(Controller):
         ``filter_ratio * w_c`` (``tau = 1 / (filter_ratio w_c)``); ``Td``
         is solved for the requested phase margin at ``w_c`` (including the
         half-period lag of sampling and hold), ``kp`` for ``|L(j w_c)| = 1``.
-        The achieved margins are computed by ``ct.stability_margins`` on the
-        discrete loop (the sampled PID in series with the zero-order-hold
-        plant) and stored in ``design_report``.
+        The achieved margins are computed by :func:`loop_margins`
+        (``ct.stability_margins(L, returnall=True)``, ``ct.frequency_response``)
+        on the discrete loop ``L`` (the sampled PID in series with the
+        zero-order-hold plant, :attr:`design_loop`) and stored in
+        ``design_report``.
+
+        The loop is *conditionally stable*: below the crossover the plant's
+        double integrator and the PID's integrator put the phase under -180
+        deg, so there are two gain margins, a lower one (negative dB, the
+        gain reduction that would destabilise it, at a low phase crossover)
+        and an upper one (positive dB, near the Nyquist frequency).
 
         Parameters
         ----------
@@ -300,8 +316,27 @@ class PID(Controller):
         Returns
         -------
         PID
-            With ``design_report`` = dict(crossover_hz, phase_margin_deg,
-            gain_margin_db, kp, ki, kd, tau, plus the continuous-loop margins).
+            With :attr:`design_plant`, :attr:`design_loop` and
+            ``design_report``, a dict of:
+
+            * the keys of :func:`loop_margins` for the discrete loop:
+              ``crossover_hz`` (Hz), ``phase_margin_deg`` (deg),
+              ``gain_margin_lower_db``/``_hz``/``_reason`` and
+              ``gain_margin_upper_db``/``_hz``/``_reason`` (dB, Hz; None
+              with a reason when a margin does not exist),
+              ``sensitivity_peak`` (Ms = max |S|), ``sensitivity_peak_db``,
+              ``sensitivity_peak_hz``, ``complementary_sensitivity_peak``
+              (Mt), ``complementary_sensitivity_peak_hz``,
+              ``closed_loop_stable``;
+            * ``gain_margin_db`` - unchanged meaning: python-control's
+              default single gain margin, the one of the two nearer to 0 dB
+              (on the reference stage the *lower* one, -13.9 dB at 12.9 Hz:
+              negative, yet the loop is stable), ``gain_margin_hz`` its
+              frequency;
+            * ``kp`` (A/m), ``ki`` (A/(m s)), ``kd`` (A s/m), ``tau`` (s);
+            * ``requested_crossover_hz``, ``requested_phase_margin_deg``,
+              ``continuous_crossover_hz``, ``continuous_phase_margin_deg``
+              (the continuous loop, before sampling), ``method``.
         """
         import control as ct
         from scipy.optimize import brentq
@@ -342,15 +377,13 @@ class PID(Controller):
         pid = cls(kp, ki, kd, period=h, derivative_filter=tau, method=method, **kwargs)
 
         plant_c = ct.tf([phi], [m, Bn, 0.0])
-        plant_d = ct.sample_system(plant_c, h, method="zoh")
-        loop_d = ct.series(pid.loop_controller, ct.ss(plant_d))
-        gm, pmd, _, _, wgc, _ = ct.stability_margins(loop_d)
+        pid.design_plant = ct.ss(ct.sample_system(plant_c, h, method="zoh"))
+        pid.design_loop = ct.series(pid.loop_controller, pid.design_plant)
+        margins = loop_margins(pid.design_loop)
         Kc = ct.tf([kd + kp * tau, kp + ki * tau, ki], [tau, 1.0, 0.0])
         gmc, pmc, _, _, wgcc, _ = ct.stability_margins(ct.series(Kc, plant_c))
         pid.design_report = {
-            "crossover_hz": float(wgc) / (2.0 * math.pi),
-            "phase_margin_deg": float(pmd),
-            "gain_margin_db": 20.0 * math.log10(gm) if math.isfinite(gm) and gm > 0 else math.inf,
+            **margins,
             "kp": kp, "ki": ki, "kd": kd, "tau": tau,
             "requested_crossover_hz": fc, "requested_phase_margin_deg": pm,
             "continuous_crossover_hz": float(wgcc) / (2.0 * math.pi),
