@@ -113,18 +113,35 @@ def test_with_plots_writes_the_four_figures(tmp_path):
 
 
 def test_sweep_fills_the_duration_and_the_stroke():
+    from testbed.identification import identification_sweep
+    assert sc.identification_sweep is identification_sweep      # its former home still works
     axis = tb.LinearStage()
-    short = sc.identification_sweep(axis, 8.0)
+    short = identification_sweep(axis, 8.0)
     # shorter than one pass: the dwell shrinks, the length is what was asked (float sums)
     assert short.duration == pytest.approx(8.0, rel=1e-9)
-    long = sc.identification_sweep(axis, 60.0)
+    long = identification_sweep(axis, 60.0)
     assert len(long.levels) > len(short.levels)            # interleaved passes
     lo, hi = long.excursion(axis.control_period)
     assert hi - lo <= 0.95 * 2 * 0.9 * axis.stroke + 1e-9  # inside the usable stroke
     with pytest.raises(ValueError, match="duration"):
-        sc.identification_sweep(axis, 0.5)
+        identification_sweep(axis, 0.5)
     with pytest.raises(ValueError, match="levels"):
-        sc.identification_sweep(axis, 8.0, levels=1)
+        identification_sweep(axis, 8.0, levels=1)
+
+
+def test_scenario_and_paper_studies_identify_the_same_model(tmp_path):
+    """One identification path: ``testbed run identification`` and the closed-loop studies'
+    :func:`testbed.scenarios.shared.identify` give the same model (JSON) for the same
+    plant and seed - here on a 6 s, 60-triple acquisition with seed 1."""
+    from testbed.scenarios import shared
+    sc.main(["--out", str(tmp_path), "--duration", "6", "--samples", "60", "--seed", "1",
+             "--no-plots"])
+    scenario_model = json.loads((tmp_path / "model.json").read_text())
+    ident = shared.identify(shared.LINEAR, seed=1, n=60, duration=6.0)
+    assert json.loads(ident["model"].to_json()) == scenario_model
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert ident["summary"]["force_constant_calibrated"] == summary["calibration"]["phi"]
+    assert ident["summary"]["static_fit"]["fs"] == summary["static_fit"]["fs"]
 
 
 def test_bad_options_exit_with_a_message(tmp_path):
@@ -132,3 +149,16 @@ def test_bad_options_exit_with_a_message(tmp_path):
         sc.main(["--out", str(tmp_path), "--outliers", "0.7", "--no-plots"])
     with pytest.raises(SystemExit, match="--samples"):
         sc.main(["--out", str(tmp_path), "--samples", "3", "--no-plots"])
+
+
+def test_chain_checks_its_arguments_before_running():
+    from testbed.identification import identify_friction
+    axis = tb.LinearStage()
+    with pytest.raises(ValueError, match="samples must be an integer >= 10"):
+        identify_friction(axis, samples=3)
+    with pytest.raises(ValueError, match="outliers must be in"):
+        identify_friction(axis, outliers=0.5)
+    with pytest.raises(ValueError, match="delta must be > 0 N"):
+        identify_friction(axis, delta=-1.0)
+    with pytest.raises(ValueError, match="too short"):
+        identify_friction(axis, duration=0.5)

@@ -30,6 +30,9 @@ Modules
   10) under a chosen excitation, ~300 triples with the noise a real run has;
 * :mod:`.fits` - :func:`fit_static`, robust least-squares Stribeck fit of any
   :class:`~testbed.data.FrictionData`, and :func:`fit_constant_force`;
+* :mod:`.chain` - :func:`identify_friction`, the whole chain in one call
+  (calibration, acquisition under :func:`identification_sweep`, static fit,
+  fuzzy model) with the defaults every scenario uses;
 * :mod:`.axes` - what the experiments need of an axis, and :func:`with_load`;
 * :mod:`.progress` - the ``progress=`` argument.
 
@@ -51,10 +54,12 @@ from ..trajectories import SpeedSweep
 from .acquisition import DEFAULT_POLES, AcquisitionRecord, acquire
 from .axes import MAX_SPEED, with_load
 from .calibration import ForceConstantCalibration, calibrate_force_constant
+from .chain import IdentificationResult, identification_sweep, identify_friction
 from .experiments import constant_force_test, constant_speed_test
 from .fits import ConstantForceFit, StribeckFit, fit_constant_force, fit_static
 
 __all__ = ["VelocityLoop", "SpeedSweep", "AcquisitionRecord", "ConstantForceFit",
            "constant_speed_test", "constant_force_test", "calibrate_force_constant", "acquire",
            "fit_static", "fit_constant_force", "with_load", "StribeckFit",
-           "ForceConstantCalibration", "MAX_SPEED", "DEFAULT_POLES"]
+           "ForceConstantCalibration", "MAX_SPEED", "DEFAULT_POLES",
+           "identify_friction", "IdentificationResult", "identification_sweep"]

@@ -1,17 +1,24 @@
 """Friction identification on a reference axis: paper sections 3-4, figures 1-4.
 
 The chain a user would run on a real machine, driven only through currents
-and encoder samples:
+and encoder samples: :func:`testbed.identification.identify_friction`, the
+same function and defaults the closed-loop studies identify with
+(:func:`testbed.scenarios.shared.identify`), so the same axis and seed give
+the same model here and there:
 
 1. force-constant calibration against a known constant load
    (:func:`testbed.calibrate_force_constant`), so that every friction value
    below is in **true** newtons (N m on the rotary axis), not nominal ones;
 2. observer-based acquisition (:func:`testbed.acquire`, eqs 7 and 10) under a
-   geometric speed sweep (:func:`identification_sweep`), ``--samples``
+   geometric speed sweep
+   (:func:`testbed.identification.identification_sweep`), ``--samples``
    triples, ``--outliers`` of them replaced by gross errors;
 3. robust static Stribeck fit (:func:`testbed.fit_static`, eq 2);
 4. fuzzy model (:func:`testbed.build_fuzzy_model`, eqs 11-18): SIFM action
    curves, relevance of position, LLPs, trained TSK rules.
+
+The scenario adds what only a simulation can: the errors against the
+plant's true friction (:func:`rmse_vs_true`, :func:`true_static`).
 
 Outputs in the run folder: ``summary.json`` (SI units, see :func:`run`),
 ``model.json`` (``model.to_json()``), ``data.npz`` (the triples),
@@ -28,32 +35,29 @@ that a longer acquisition covers the speed range more densely.
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 
 from .. import plant
 from ..curves import model_curve
 from ..friction import FrictionSum
-from ..fuzzy import build_fuzzy_model
-from ..identification import (DEFAULT_POLES, SpeedSweep, acquire,
-                              calibrate_force_constant, fit_static)
-from ..observer import FrictionObserver
+from ..identification import chain
+from ..identification.chain import identification_sweep  # noqa: F401  (its former home)
 from ..output import save_figure, write_json, write_npz
 from .common import print_table, scenario_main
 
 NAME = "identification"
 DESCRIPTION = ("observer-based friction acquisition on a reference axis, static Stribeck fit "
                "and fuzzy model (paper figures 1-4)")
-DEFAULT_DURATION = 25.0
+DEFAULT_DURATION = chain.DEFAULT_DURATION
 
-#: per axis kind: (class, sweep low, sweep high, accel, calibration load, units x, v, f)
+#: per axis kind: (class, units x, v, f); the sweep and the calibration load are the
+#: chain's (:data:`testbed.identification.chain.SWEEP`, ``KNOWN_FORCE``)
 AXES = {
-    "linear": (plant.LinearStage, 0.002, 0.3, 1.0, 4.0, ("m", "m/s", "N")),
-    "rotary": (plant.RotaryAxis, 0.05, 3.0, 20.0, 0.02, ("rad", "rad/s", "N m")),
+    "linear": (plant.LinearStage, ("m", "m/s", "N")),
+    "rotary": (plant.RotaryAxis, ("rad", "rad/s", "N m")),
 }
 
-_STROKE_SHARE = 0.95 * 2.0 * 0.9     # share of the stroke (2 x 0.5 m) the sweep may span
 _GRID = 400                          # velocity points per direction for rmse_vs_true
 
 
@@ -73,74 +77,6 @@ def add_arguments(ap):
                     help="cap on the rules of each rule set (default 4 per direction)")
     ap.add_argument("--levels", type=int, default=20,
                     help="speed levels per direction and pass of the sweep (default 20)")
-
-
-def identification_sweep(axis, duration: float, levels: int = 20) -> SpeedSweep:
-    """A geometric speed sweep that fills ``duration`` seconds on ``axis``.
-
-    Per pass: ``levels`` speeds geometric from 2 mm/s to 0.3 m/s (rotary:
-    0.05 to 3 rad/s), ascending, first positive then negative, at 1 m/s^2
-    (20 rad/s^2) between levels.  The dwell is the largest that fits both the
-    duration and 90 % of the stroke; if the duration holds P > 1 full passes,
-    P passes are run whose levels interleave (``geomspace(lo, hi, P *
-    levels)[p::P]``), so a longer run samples more distinct speeds.  More
-    levels than :meth:`SpeedSweep.default`'s 10 matter for the fuzzy model:
-    with data only at a few speeds, its rules are free between them.
-
-    Parameters
-    ----------
-    axis : Axis
-        The axis (its kind and stroke are read).
-    duration : float
-        Acquisition length, s, > 0.
-    levels : int, optional
-        Speed levels per direction and pass, >= 2.
-
-    Returns
-    -------
-    SpeedSweep
-    """
-    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 2:
-        raise ValueError(f"levels must be an integer >= 2, got {levels!r}")
-    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration must be a finite time > 0 s, got {duration!r}")
-    _cls, lo, hi, accel, _load, _u = AXES[axis.kind]
-    T = axis.control_period
-
-    def build(passes, dwell):
-        allv = np.geomspace(lo, hi, passes * levels)
-        lv = np.concatenate([np.concatenate([allv[p::passes], -allv[p::passes]])
-                             for p in range(passes)])
-        return SpeedSweep(lv, dwell=dwell, accel=accel)
-
-    def dwell_limit(passes):
-        """Largest dwell keeping the excursion of every pass inside the stroke."""
-        if axis.stroke is None:
-            return math.inf
-        eps = 1e-6
-        worst = math.inf
-        allv = np.geomspace(lo, hi, passes * levels)
-        for p in range(passes):
-            one = SpeedSweep(np.r_[allv[p::passes], -allv[p::passes]], dwell=eps, accel=accel)
-            a, b = one.excursion(T)
-            room = _STROKE_SHARE * axis.stroke - (b - a)
-            worst = min(worst, room / float(np.sum(allv[p::passes])))
-        if worst <= 0:
-            raise ValueError("the sweep's transitions alone exceed the stroke; lower the levels")
-        return worst
-
-    def ramps(passes):
-        """Time of the transitions alone, s."""
-        return build(passes, 1e-9).duration - 2 * levels * passes * 1e-9
-
-    full = ramps(1) + 2 * levels * dwell_limit(1)
-    passes = max(1, int(duration // full)) if math.isfinite(full) else 1
-    dwell = min(dwell_limit(passes), (duration - ramps(passes)) / (2 * levels * passes))
-    if not dwell > 5 * T:
-        raise ValueError(f"duration {duration:g} s is too short for {levels} levels per "
-                         f"direction: the transitions alone take {ramps(passes):.3g} s; "
-                         f"use at least {ramps(passes) + 2 * levels * 10 * T:.3g} s")
-    return build(passes, dwell)
 
 
 def true_static(law):
@@ -179,25 +115,32 @@ def rmse_vs_true(model, law, data):
     return float(np.sqrt(np.mean(np.concatenate(sq)))), per
 
 
-def identify(axis, *, duration, samples=300, outliers=0.0, seed=0, delta=None, max_rules=4,
-             levels=20, known_force=None, progress=None):
-    """Calibrate, acquire, fit and build the fuzzy model on ``axis``.
+def identify(axis, *, duration=DEFAULT_DURATION, samples=chain.DEFAULT_SAMPLES, outliers=0.0,
+             seed=0, delta=None, max_rules=chain.DEFAULT_MAX_RULES, levels=chain.DEFAULT_LEVELS,
+             known_force=None, progress=None):
+    """:func:`testbed.identification.identify_friction` on ``axis``, plus the errors against the truth.
+
+    Parameters
+    ----------
+    axis : Axis
+        A simulated axis (its true friction law is read for the errors).
+    duration, samples, outliers, seed, delta, max_rules, levels, known_force, progress
+        As in :func:`~testbed.identification.identify_friction` (s, -, -, -, N, -, -, N).
 
     Returns
     -------
     dict
-        ``cal, sweep, observer, data, record, fit, model, truth, rmse, rmse_per``.
+        ``cal, sweep, observer, data, record, fit, model`` (the chain's
+        result), ``result`` (the :class:`~testbed.identification.IdentificationResult`),
+        ``truth`` (:func:`true_static`), ``rmse`` and ``rmse_per``
+        (:func:`rmse_vs_true`, N or N m).
     """
-    load = AXES[axis.kind][4] if known_force is None else known_force
-    cal = calibrate_force_constant(axis, load)
-    sweep = identification_sweep(axis, duration, levels)
-    obs = FrictionObserver(axis.mass_nominal, poles=DEFAULT_POLES, period=axis.control_period)
-    data, rec = acquire(axis, obs, sweep, n=samples, outlier_fraction=outliers, seed=seed,
-                        force_constant=cal.phi, details=True, progress=progress)
-    fit = fit_static(data)
-    model = build_fuzzy_model(data, delta=delta, max_rules=max_rules, seed=seed)
-    rmse, per = rmse_vs_true(model, axis.friction, data)
-    return dict(cal=cal, sweep=sweep, observer=obs, data=data, record=rec, fit=fit, model=model,
+    r = chain.identify_friction(axis, duration=duration, samples=samples, outliers=outliers,
+                                seed=seed, delta=delta, max_rules=max_rules, levels=levels,
+                                known_force=known_force, progress=progress)
+    rmse, per = rmse_vs_true(r.model, axis.friction, r.data)
+    return dict(cal=r.calibration, sweep=r.sweep, observer=r.observer, data=r.data,
+                record=r.record, fit=r.fit, model=r.model, result=r,
                 truth=true_static(axis.friction), rmse=rmse, rmse_per=per)
 
 
@@ -221,7 +164,7 @@ def run(args) -> dict:
         raise SystemExit(f"--delta must be > 0 (N), got {args.delta}")
     if args.max_rules < 1:
         raise SystemExit(f"--max-rules must be >= 1, got {args.max_rules}")
-    cls, *_rest, units = AXES[args.axis]
+    cls, units = AXES[args.axis]
     axis = cls(seed=args.seed)
     try:
         r = identify(axis, duration=args.duration, samples=args.samples,

@@ -21,8 +21,7 @@ from dataclasses import dataclass, field
 
 from .. import plant
 from ..controllers import PID, backstepping_bandwidth
-from ..fuzzy import build_fuzzy_model
-from ..identification import acquire, calibrate_force_constant, fit_static
+from ..identification import chain
 from ..parameters import LINEAR_STAGE, PAPER_SINE_LINEAR, PAPER_SINE_ROTARY, ROTARY_AXIS
 from ..simulate import simulate
 from ..trajectories import Sine
@@ -53,10 +52,6 @@ class AxisStudy:
     adaptation_time : float
         s; ``Gamma_jj = k2 / (adaptation_time s_j^2)``, ``s_j`` the RMS of the
         desired regressor's component j over the reference.
-    known_force : float
-        Calibration load, N (N m).
-    calibration_speeds : tuple
-        Calibration plateau speeds, m/s (rad/s).
     unit, error_unit, error_scale : str, str, float
         Position unit, the unit errors are printed in and the factor to it.
     """
@@ -68,8 +63,6 @@ class AxisStudy:
     k1: float
     k2: float
     adaptation_time: float
-    known_force: float
-    calibration_speeds: tuple
     unit: str
     error_unit: str
     error_scale: float
@@ -95,7 +88,6 @@ class AxisStudy:
 LINEAR = AxisStudy(
     kind="linear", axis_class=plant.LinearStage, parameters=LINEAR_STAGE,
     sine=PAPER_SINE_LINEAR, k1=200.0, k2=80.0, adaptation_time=2.0,
-    known_force=4.0, calibration_speeds=(0.1,),
     unit="m", error_unit="um", error_scale=1e6)
 
 #: Reference rotary axis: k2 scaled with m_o (~0.005 A s^2/rad) to the same error
@@ -103,7 +95,6 @@ LINEAR = AxisStudy(
 ROTARY = AxisStudy(
     kind="rotary", axis_class=plant.RotaryAxis, parameters=ROTARY_AXIS,
     sine=PAPER_SINE_ROTARY, k1=200.0, k2=1.0, adaptation_time=2.0,
-    known_force=0.02, calibration_speeds=(1.0,),
     unit="rad", error_unit="counts", error_scale=65536 / (2.0 * math.pi))
 
 
@@ -134,33 +125,42 @@ def settle_window(settle, duration):
 
 
 # ----------------------------------------------------------------------------- identification
-def identify(study: AxisStudy, seed=0, n=300, delta=None):
-    """Calibrate phi, acquire ``n`` triples (true newtons), fit Stribeck, build the fuzzy model.
+def identify(study: AxisStudy, seed=0, n=chain.DEFAULT_SAMPLES, delta=None, *,
+             duration=chain.DEFAULT_DURATION):
+    """The cold identification of a study: :func:`testbed.identification.identify_friction`.
+
+    The same function and defaults as the ``identification`` scenario (so the
+    same axis and seed give the same model there and here): force-constant
+    calibration against the chain's known load, ``n`` triples (true newtons)
+    from the observer under the 20-level speed sweep of 25 s, robust static
+    Stribeck fit, fuzzy model (at most 4 rules per direction).
 
     Parameters
     ----------
     study : AxisStudy
     seed : int
-        Seed of the axis and of the acquisition's sampling.
+        Seed of the axis (``study.new_axis(seed)``), of the acquisition's
+        sampling and of the fuzzy model's training split.
     n : int
         Number of triples.
     delta : float or None
-        LLP accuracy of the fuzzy model, N (N m); None: 2.5 % of the fitted
-        Coulomb level (the paper study's choice).
+        LLP accuracy of the fuzzy model, N (N m); None: the model's default
+        (``max(1 % of the friction range, 0.75 x the robust noise scale)``).
+    duration : float
+        Acquisition length, s (the chain's default 25 s; shorter for tests).
 
     Returns
     -------
     dict
-        ``calibration``, ``data``, ``fit`` (StribeckFit), ``model``
-        (FuzzyFrictionModel) and ``summary`` (JSON-ready).
+        ``calibration`` (ForceConstantCalibration), ``data`` (FrictionData),
+        ``fit`` (StribeckFit), ``model`` (FuzzyFrictionModel), ``result``
+        (the chain's :class:`~testbed.identification.IdentificationResult`)
+        and ``summary`` (JSON-ready).
     """
     t0 = time.perf_counter()
-    cal = calibrate_force_constant(study.new_axis(seed), study.known_force,
-                                   speeds=list(study.calibration_speeds), hold=0.5)
-    data = acquire(study.new_axis(seed), force_constant=cal.phi, n=n, seed=seed)
-    fit = fit_static(data)
-    delta = 0.025 * abs(fit.fc) if delta is None else float(delta)
-    model = build_fuzzy_model(data, delta=delta)
+    r = chain.identify_friction(study.new_axis(seed), duration=duration, samples=n, seed=seed,
+                                delta=delta)
+    cal, data, fit, model = r.calibration, r.data, r.fit, r.model
     P = study.parameters
     summary = {
         "units": data.units,
@@ -168,18 +168,20 @@ def identify(study: AxisStudy, seed=0, n=300, delta=None):
         "force_constant_calibrated": cal.phi,
         "force_constant_nominal": P["force_constant_nominal"],
         "force_constant_true": P["force_constant"],
-        "known_force": study.known_force,
+        "known_force": cal.known_force,
+        "acquisition_s": r.sweep.duration,
         "n_triples": len(data),
         "static_fit": {k: float(v) for k, v in fit.params().items()},
         "static_fit_rms": float(fit.rms),
         "true_static": {k: P[k] for k in ("fc", "fs", "vs", "B", "delta")},
-        "fuzzy_delta": delta,
+        "fuzzy_delta": float(model.delta_),
         "fuzzy_rules": int(model.rules),
         "fuzzy_rules_per_direction": list(model.rules_per_direction),
         "fuzzy_inputs": list(model.inputs),
         "wall_time_s": time.perf_counter() - t0,
     }
-    return {"calibration": cal, "data": data, "fit": fit, "model": model, "summary": summary}
+    return {"calibration": cal, "data": data, "fit": fit, "model": model, "result": r,
+            "summary": summary}
 
 
 # ----------------------------------------------------------------------------- controllers
