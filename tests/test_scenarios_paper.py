@@ -81,6 +81,12 @@ def _check_summary(out, module, axis_kind, study):
         late = t >= 2.5
         assert _rms(cur[late]) == pytest.approx(_rms(ideal_current(study, t[late])),
                                                 rel=0.05), name
+    # the PID's frequency-domain report: both gain margins, on either side of the crossover
+    pd = s["pid_design"]
+    assert pd["crossover_hz"] == s["runs"]["pid"]["crossover_hz"]
+    assert pd["gain_margin_lower_db"] < 0.0 < pd["gain_margin_upper_db"]
+    assert pd["gain_margin_lower_hz"] < pd["crossover_hz"] < pd["gain_margin_upper_hz"]
+    assert 1.0 < pd["sensitivity_peak"] < 2.0 and pd["closed_loop_stable"] is True
     for name in ("pid", "pid-fuzzy-ff"):
         assert s["runs"][name]["crossover_hz"] > 0.0
         assert 0.0 < s["runs"][name]["phase_margin_deg"] < 90.0
@@ -142,7 +148,7 @@ def test_rotary_paper_smoke_no_plots(tmp_path):
 def test_rotary_paper_with_plots(tmp_path):
     out = tmp_path / "rp-plots"
     rotary_paper.main(["--out", str(out), "--duration", "1"])
-    for png in ("fig5-8_backstepping-fuzzy.png", "comparison.png"):
+    for png in ("fig5-8_backstepping-fuzzy.png", "comparison.png", "pid_loop.png"):
         data = (out / png).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, png
     assert not list(out.glob(".*"))      # no temporary files left by the atomic writes

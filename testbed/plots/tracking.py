@@ -8,15 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import plt
+from . import legend_right, palette, plt
 
-__all__ = ["tracking_error", "tracking_error_zoom", "adaptive_gains", "motor_current",
-           "paper_figures", "comparison"]
+__all__ = ["tracking_error", "tracking_error_startup", "startup_end", "tracking_error_zoom",
+           "adaptive_gains", "motor_current", "paper_figures", "comparison"]
 
 
 def _grid(ax):
     ax.grid(alpha=0.3)
     return ax
+
+
+def _legend_right(ax):
+    legend_right(ax, fontsize=7)
 
 
 def tracking_error(ax, run, *, error_scale=1e6, error_unit="um", settle=None, label=None,
@@ -49,6 +53,66 @@ def tracking_error(ax, run, *, error_scale=1e6, error_unit="um", settle=None, la
     return _grid(ax)
 
 
+def startup_end(run, settle=None, *, factor=3.0, margin=0.25):
+    """End of the start-up transient, s: after it the error stays within the steady-state size.
+
+    The steady-state size is the largest ``|e|`` after ``settle`` (the
+    metrics window; the last half of the run if None); the start-up ends
+    ``margin`` s after the last sample whose error exceeds ``factor`` times
+    it, at most at ``settle``.
+
+    Parameters
+    ----------
+    run : testbed.Run
+    settle : float or None
+        Start of the metrics window, s.
+    factor : float, optional
+        > 1.
+    margin : float, optional
+        s, >= 0.
+
+    Returns
+    -------
+    float
+        s (0.0 if the error never leaves the steady-state size).
+    """
+    t, e = run.t, np.abs(run.error)
+    if t.size < 2:
+        return 0.0
+    t_ss = settle if settle is not None and t[-1] > settle else 0.5 * float(t[-1])
+    ref = float(np.max(e[t >= t_ss])) if np.any(t >= t_ss) else 0.0
+    out = np.flatnonzero(e > factor * ref) if ref > 0 else np.empty(0, int)
+    if not out.size:
+        return 0.0
+    end = float(t[out[-1]]) + margin
+    return min(end, t_ss) if settle is not None else min(end, float(t[-1]))
+
+
+def tracking_error_startup(ax, run, t_end, *, position_unit="m", scale=1.0, **kw):
+    """Fig. 5, left: the start-up from ``x(0) = 0`` (the error in position units, linear).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    run : testbed.Run
+    t_end : float
+        End of the start-up, s (:func:`startup_end`).
+    position_unit : str, optional
+        Label of the plotted unit (m, mm, rad, ...).
+    scale : float, optional
+        Factor from m (rad) to it.
+    **kw
+        Passed to ``ax.plot``.
+    """
+    w = run.t <= t_end
+    ax.plot(run.t[w], run.error[w] * scale, lw=0.8, **kw)
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlim(0.0, max(t_end, 1e-3))
+    ax.set_ylabel(f"e1 = x_d - x [{position_unit}]")
+    ax.set_xlabel("time [s]")
+    return _grid(ax)
+
+
 def tracking_error_zoom(ax, run, *, t0=None, t1=None, error_scale=1e6, error_unit="um",
                         encoder_resolution=None):
     """Fig. 6: an enlarged part of the error (default: the last quarter, at most 5 s).
@@ -70,9 +134,11 @@ def tracking_error_zoom(ax, run, *, t0=None, t1=None, error_scale=1e6, error_uni
     if t0 is None:
         t0 = max(0.0, t1 - min(5.0, 0.25 * t_end))
     w = (run.t >= t0) & (run.t <= t1)
-    ax.plot(run.t[w], run.error[w] * error_scale, lw=0.7, label="true error")
-    ax.plot(run.t[w], (run.x_ref[w] - run.x_meas[w]) * error_scale, lw=0.5, alpha=0.6,
-            label="encoder error")
+    # the encoder's view underneath, the true error on top
+    ax.plot(run.t[w], (run.x_ref[w] - run.x_meas[w]) * error_scale, lw=0.5, color="0.65",
+            label="encoder error (x_d - encoder)", zorder=1)
+    ax.plot(run.t[w], run.error[w] * error_scale, lw=0.7, color="C0", label="true error",
+            zorder=2)
     if encoder_resolution:
         for sgn in (-1, 1):
             ax.axhline(sgn * encoder_resolution * error_scale, color="k", ls="--", lw=0.7,
@@ -82,7 +148,7 @@ def tracking_error_zoom(ax, run, *, t0=None, t1=None, error_scale=1e6, error_uni
     ax.set_xlim(t0, t1)
     ax.set_ylabel(f"e1 = x_d - x [{error_unit}]")
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=7)
+    _legend_right(ax)
     return _grid(ax)
 
 
@@ -129,7 +195,7 @@ def adaptive_gains(axes, run, *, position_unit=None):
             ax.axhline(1.0, color="k", ls="--", lw=0.8)
             ax.set_ylabel("theta_j / theta_j* [-]")
         ax.set_xlabel("time [s]")
-        ax.legend(loc="best", fontsize=7)
+        _legend_right(ax)
         _grid(ax)
     return axes
 
@@ -149,15 +215,20 @@ def motor_current(ax, run, *, current_limit=None):
         for sgn in (-1, 1):
             ax.axhline(sgn * current_limit, color="r", ls="--", lw=0.8,
                        label=f"limit +-{current_limit:g} A" if sgn > 0 else None)
-        ax.legend(loc="upper right", fontsize=7)
+    _legend_right(ax)
     ax.set_ylabel("motor current i [A]")
     ax.set_xlabel("time [s]")
     return _grid(ax)
 
 
 def paper_figures(run, *, error_scale=1e6, error_unit="um", current_limit=None, settle=None,
-                  encoder_resolution=None, position_unit=None, title=None):
+                  encoder_resolution=None, position_unit=None, title=None, name=None):
     """Figures 5-8 of the paper in one figure (four rows).
+
+    Fig. 5 is split at the end of the start-up transient (:func:`startup_end`):
+    the start-up from ``x(0) = 0`` on its own axis (mm on the stage, rad on
+    the rotary axis), the tracking error after it on a linear scale in
+    ``error_unit``.  Legends sit to the right of the axes.
 
     Parameters
     ----------
@@ -167,36 +238,58 @@ def paper_figures(run, *, error_scale=1e6, error_unit="um", current_limit=None, 
     current_limit : float or None
         A.
     settle : float or None
-        s; the enlarged part is taken after it.
+        s; the metrics window starts there (marked) and the enlarged part is
+        taken after it.
     encoder_resolution : float or None
         m (rad) per count.
     position_unit : str or None
-        "m" or "rad", for the unit of ``m_o`` (see :func:`adaptive_gains`).
+        "m" or "rad", for the unit of ``m_o`` (see :func:`adaptive_gains`)
+        and of the start-up panel.
     title : str or None
+    name : str or None
+        The run's controller name: its colour (:func:`testbed.plots.palette.color`).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    col = palette.color(name) if name else "C0"
     p = 1 if run.parameters is None else min(run.parameters.shape[1], 2)
-    fig = plt.figure(figsize=(10, 12))
-    gs = fig.add_gridspec(4, p)
-    tracking_error(fig.add_subplot(gs[0, :]), run, error_scale=error_scale,
-                   error_unit=error_unit, settle=settle)
-    fig.axes[0].set_title("tracking error (fig. 5)")
-    ax = fig.add_subplot(gs[1, :])
+    fig = plt.figure(figsize=(11, 13), layout="constrained")
+    gs = fig.add_gridspec(4, 1)
+    t_su = startup_end(run, settle)
+    if t_su <= 0.0 and len(run):        # no start-up transient: the first 5 % on the left
+        t_su = 0.05 * float(run.t[-1])
+    su_scale, su_unit = {"m": (1e3, "mm"), "rad": (1.0, "rad")}.get(
+        position_unit, (error_scale, error_unit))
+    a_su, a_tr = gs[0].subgridspec(1, 2, width_ratios=[1.0, 3.0]).subplots()
+    tracking_error_startup(a_su, run, t_su, position_unit=su_unit, scale=su_scale, color=col)
+    a_su.set_title(f"fig. 5: start-up from x(0) = 0 (to {t_su:.2g} s)", fontsize=10)
+    w = run.t >= t_su
+    a_tr.plot(run.t[w], run.error[w] * error_scale, lw=0.6, color=col, label="tracking error")
+    if settle:
+        a_tr.axvline(settle, color="k", ls=":", lw=0.9, label=f"metrics window from {settle:g} s")
+    a_tr.set_xlim(t_su, float(run.t[-1]) if len(run) else 1.0)
+    a_tr.set_ylabel(f"e1 = x_d - x [{error_unit}]")
+    a_tr.set_xlabel("time [s]")
+    a_tr.set_title(f"fig. 5: tracking error after the start-up (linear, {error_unit})",
+                   fontsize=10)
+    _legend_right(a_tr)
+    _grid(a_tr)
+    ax = fig.add_subplot(gs[1])
     tracking_error_zoom(ax, run, error_scale=error_scale, error_unit=error_unit,
                         encoder_resolution=encoder_resolution)
-    ax.set_title("enlarged part (fig. 6)")
-    gax = [fig.add_subplot(gs[2, j]) for j in range(p)]
+    ax.lines[1].set_color(col)
+    ax.set_title("fig. 6: enlarged part (the last 5 s)", fontsize=10)
+    gax = list(np.atleast_1d(gs[2].subgridspec(1, p).subplots()))
     adaptive_gains(gax, run, position_unit=position_unit)
-    gax[0].set_title("adaptive gains, ideal dashed (fig. 7)")
-    ax = fig.add_subplot(gs[3, :])
+    gax[0].set_title("fig. 7: adaptive parameters, ideal values dashed", fontsize=10)
+    ax = fig.add_subplot(gs[3])
     motor_current(ax, run, current_limit=current_limit)
-    ax.set_title("motor current (fig. 8)")
+    ax.lines[0].set_color(col)
+    ax.set_title("fig. 8: motor current", fontsize=10)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     return fig
 
 
@@ -282,7 +375,7 @@ def comparison(runs, *, error_scale=1e6, error_unit="um", settle=0.0, window=0.2
     if not (np.isfinite(window) and window > 0.0):
         raise ValueError(f"window must be a finite time > 0 s, got {window!r}")
     n = len(names)
-    colors = {nm: f"C{j % 10}" for j, nm in enumerate(names)}
+    colors = palette.colors(names)
     stats = {}
     for nm in names:
         m = runs[nm].metrics()

@@ -9,13 +9,13 @@ identification and the PID design are in :mod:`testbed.scenarios.shared`
 
 Pipeline (everything through the drive's currents and encoder samples):
 
-1. force-constant calibration against a known load
-   (:func:`testbed.identification.calibrate_force_constant`);
-2. observer-based acquisition of ~300 (x, v, f) triples in **true** newtons
-   (the calibrated phi converts the thrust), a robust static Stribeck fit
-   for the PID design and the summary;
-3. the fuzzy model :func:`testbed.build_fuzzy_model` (LLP accuracy ``delta``
-   = 2.5 % of the identified Coulomb level);
+1.-3. the identification chain :func:`testbed.identification.identify_friction`
+   with its defaults, the same as ``testbed run identification`` (so the same
+   plant and seed give the same model): force-constant calibration against a
+   known load, observer-based acquisition of 300 (x, v, f) triples in
+   **true** newtons under the 20-level speed sweep (25 s), a robust static
+   Stribeck fit (its ``B`` is the PID design's plant), the fuzzy model (LLP
+   accuracy from the data's noise, at most 4 rules per direction);
 4. closed-loop runs from ``x(0) = 0`` on the paper's sine, current limit as the
    axis has it (1 A), each controller told the *nominal* force constant and
    mass (a 20 % error in ``m_o = m / phi``).
@@ -42,6 +42,12 @@ Runs (names are the keys of ``summary["runs"]``):
 * ``pid-fuzzy-ff`` - the same PID plus the fuzzy model as feedforward
   (divided by the *calibrated* phi: the best a fixed controller can do with
   the identification's information - the fair baseline).
+
+Outputs besides the runs' ``.npz``: ``summary.json`` (its ``pid_design``: the
+PID's :meth:`testbed.PID.design` report - both gain margins, phase margin,
+crossover, Ms), ``fuzzy_model.json``, ``identification.npz`` and, unless
+``--no-plots``, ``fig5-8_backstepping-fuzzy.png``, ``comparison.png`` and
+``pid_loop.png`` (Bode plot of the PID's open loop with its margins, |S| and |T|).
 """
 
 from __future__ import annotations
@@ -190,7 +196,8 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
     duration = float(args.duration)
     settle_used = settle_window(getattr(args, "settle", DEFAULT_SETTLE), duration)
 
-    log(f"[{scenario}] identification: calibration + acquisition (300 triples) + fuzzy model")
+    log(f"[{scenario}] identification: calibration + acquisition (300 triples, 25 s sweep) "
+        f"+ fuzzy model")
     ident = identify(study, seed=args.seed)
     log(f"[{scenario}] identification done: phi = {ident['calibration'].phi:.5g}, "
         f"{ident['summary']['fuzzy_rules']} rules ({ident['summary']['wall_time_s']:.1f} s wall)")
@@ -246,17 +253,28 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
     if not args.no_plots:
         from ..plots import tracking
         lim = study.parameters["current_limit"]
-        fig = tracking.paper_figures(runs["backstepping-fuzzy"] if "backstepping-fuzzy" in runs
-                                     else next(iter(runs.values())),
+        shown = "backstepping-fuzzy" if "backstepping-fuzzy" in runs else next(iter(runs))
+        fig = tracking.paper_figures(runs[shown],
                                      error_scale=s, error_unit=study.error_unit,
                                      current_limit=lim, settle=settle_used,
                                      position_unit=study.unit,
                                      encoder_resolution=study.encoder_resolution,
-                                     title=f"{scenario}: backstepping (28) + (33c), fuzzy model")
+                                     title=f"{scenario}: backstepping (28) + (33c), fuzzy model",
+                                     name=shown)
         save_figure(fig, out / "fig5-8_backstepping-fuzzy.png")
         fig = tracking.comparison(runs, error_scale=s, error_unit=study.error_unit,
                                   settle=settle_used, title=f"{scenario}: all controllers")
         save_figure(fig, out / "comparison.png")
+        if "pid" in ctrls:
+            from ..controllers.loop import loop_response
+            from ..plots import frequency
+            pid = ctrls["pid"][0]
+            fig = frequency.loop_figure(
+                loop_response(pid.design_loop), pid.design_report,
+                nyquist_hz=0.5 / pid.period,
+                title=f"{scenario}: PID loop on the nominal plant (discrete controller, "
+                      f"ZOH-sampled plant)")
+            save_figure(fig, out / "pid_loop.png")
 
     return {
         "scenario": scenario,
@@ -272,6 +290,7 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
         "backstepping": {"k1": study.k1, "k2": study.k2, "adaptation_time": study.adaptation_time,
                          "equivalent_crossover_hz": fc_hz},
         "identification": ident["summary"],
+        "pid_design": (ctrls["pid"][0].design_report if "pid" in ctrls else None),
         "runs": recs,
     }
 
