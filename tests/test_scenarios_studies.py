@@ -22,7 +22,7 @@ def test_registry_names():
 
 def test_friction_drift_end_to_end(tmp_path):
     out = tmp_path / "fd"
-    s = friction_drift.main(["--out", str(out), "--duration", "3", "--no-plots",
+    s = friction_drift.main(["--out", str(out), "--duration", "3",
                              "--ramp-start", "0.5", "--ramp", "2", "--settle", "0.5",
                              "--window", "0.5"])
     disk = json.loads((out / "summary.json").read_text())
@@ -33,7 +33,8 @@ def test_friction_drift_end_to_end(tmp_path):
         assert rec["diverged"] is None, name
         assert (out / f"{name}.npz").exists()
         assert set(rec["phases"]) == {"cold", "ramp", "warm"}
-    assert not list(out.glob("*.png"))
+    assert [p.name for p in out.glob("*.png")] == ["friction_drift.png"]
+    assert (out / "friction_drift.png").stat().st_size > 10_000
     assert disk["drift"]["fraction"] == 0.3
     kt = s["runs"]["adaptive"]["k_tracking"]
     assert len(kt["k_hat"]) == len(kt["k_ideal"]) == 5        # (3 - 0.5) s / 0.5 s windows
@@ -53,10 +54,11 @@ def test_model_accuracy_end_to_end_with_plots(tmp_path):
     # so the current in the window is the unclipped control law (30)
     out = tmp_path / "ma"
     s = model_accuracy.main(["--out", str(out), "--duration", "3", "--settle", "2",
-                             "--deltas", "1,0.1"])
+                             "--samples", "30,300"])
     disk = json.loads((out / "summary.json").read_text())
     assert disk["scenario"] == "model-accuracy" and disk["axis"] == "linear"
-    assert set(disk["runs"]) == {"exact", "delta=1", "delta=0.1", "none"}
+    assert set(disk["runs"]) == {"exact", "n=30", "n=300", "none"}
+    assert disk["runs"]["n=30"]["samples"] == 30 and disk["runs"]["exact"]["samples"] is None
     A0 = np.asarray(disk["backstepping"]["initial"])
     k2 = disk["backstepping"]["k2"]
     q, h = LINEAR_STAGE["encoder_resolution"], LINEAR_STAGE["control_period"]
@@ -79,18 +81,44 @@ def test_model_accuracy_end_to_end_with_plots(tmp_path):
         noise = k2 * q / (h * math.sqrt(6.0))
         assert 0.5 * noise < rec["rms_current_hf"] < k2 * q / h + 0.2 / 12.0, name
         # the model's error against the true sliding curve, by hand, over the window
-        model = None
-        if name.startswith("delta="):
+        v = run["v_ref"][w]
+        if name.startswith("n="):
             model = tb.FuzzyFrictionModel.from_json(
                 (out / f"fuzzy_{name.replace('=', '_')}.json").read_text())
-        v = run["v_ref"][w]
-        f = (np.zeros_like(v) if name == "none" else sliding_curve(LINEAR_STAGE, v) if name == "exact"
-             else np.array([model(float(u)) for u in v]))
+            if len(model.inputs) == 1:
+                f = model.predict(v)
+            else:       # position averaged out over 101 positions across the data's range
+                xs = np.linspace(*disk["position_average_range"], 101)
+                f = np.mean([model.predict(v, np.full_like(v, x)) for x in xs], axis=0)
+        else:
+            f = np.zeros_like(v) if name == "none" else sliding_curve(LINEAR_STAGE, v)
         e = f - sliding_curve(LINEAR_STAGE, v)
         assert rec["model_rms_error"] == pytest.approx(_rms(e), rel=1e-9, abs=1e-9), name
         assert rec["model_max_error"] == pytest.approx(np.max(np.abs(e)), rel=1e-9,
                                                        abs=1e-9), name
     assert disk["runs"]["exact"]["model_rms_error"] == 0.0
     assert "rms_correction" in disk["claim"]
+    # the 10x larger subset holds the smaller one and gives the more accurate model
+    assert disk["runs"]["n=300"]["model_rms_error"] < disk["runs"]["n=30"]["model_rms_error"]
+    assert disk["claim"]["more_data_more_accurate"] is None      # two sizes: no rank test
     assert (out / "model_accuracy.png").stat().st_size > 10_000
     assert s["runs"]["none"]["structure"] == "2"
+
+
+def test_model_accuracy_subsets_are_nested_and_position_is_averaged():
+    rng = np.random.default_rng(3)
+    data = tb.FrictionData(rng.uniform(-0.4, 0.4, 50), rng.uniform(-0.3, 0.3, 50),
+                           rng.normal(size=50))
+    subs = model_accuracy.nested_subsets(data, (10, 20, 50), seed=1)
+    pts = {n: set(zip(d.x, d.v)) for n, d in subs.items()}
+    assert [len(pts[n]) for n in (10, 20, 50)] == [10, 20, 50]
+    assert pts[10] <= pts[20] <= pts[50]
+    assert model_accuracy.nested_subsets(data, (10,), seed=1)[10] == subs[10]   # seeded
+
+    class TwoInputs:                        # F(v, x) = v + x: averaged over x in [0, 1]
+        inputs = ("position", "velocity")
+
+        def predict(self, v, x):
+            return v + x
+    f = model_accuracy.VelocityCharacteristic(TwoInputs(), (0.0, 1.0))
+    assert f(0.25) == pytest.approx(0.75, abs=1e-12)

@@ -303,7 +303,8 @@ def run(args) -> dict:
     if not args.no_plots:
         from ..plots import studies
         fig = studies.friction_drift(runs, k_track, schedule, phases=phases,
-                                     title=f"{NAME}: lubricant warming, fc and B "
+                                     title=f"{NAME}: lubricant warming, fc, B"
+                                           f"{', fs' if args.static == 'ratio' else ''} "
                                            f"-{100 * args.fraction:g} % over {args.ramp:g} s")
         save_figure(fig, out / "friction_drift.png")
     return summary

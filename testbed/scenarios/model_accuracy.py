@@ -1,11 +1,30 @@
 """Fuzzy-model accuracy and control effort: the paper's "more accurate model, smaller control signals".
 
-The reference stage is identified once (as in the friction-drift study:
-calibration, observer acquisition in true newtons); fuzzy models are built
-from the same data at several LLP accuracies ``delta`` (``--deltas``, N), and
-each drives backstepping (28) + (33c) on the paper's sine.  Two anchors
-bracket them: ``exact`` (the plant's true LuGre sliding curve, ripple
-excluded, as the model) and ``none`` (``F_mdl = 0``).
+The reference stage is identified once with the chain every study uses
+(:func:`testbed.scenarios.shared.identify`: calibration, observer acquisition
+of 300 triples in true newtons); fuzzy models are then built, with the
+chain's fuzzy settings, from nested random subsets of those triples of
+``--samples`` sizes (default 15, 30, 60, 120, 300; the subsets are seeded by
+``--seed`` and each contains the smaller ones), and each drives backstepping
+(28) + (33c) on the paper's sine.  Two anchors bracket them: ``exact`` (the
+plant's true LuGre sliding curve, ripple excluded, as the model) and
+``none`` (``F_mdl = 0``).
+
+Why data size.  Measured on the stage (seeds 0-5, model error against the
+true sliding curve over the run's reference velocities): the LLP accuracy
+``delta`` of the former sweep does not order the error (delta = 1 N gave
+4 rules and 0.036 N, delta = 0.1 N 6 rules and 0.041 N on seed 0), nor does
+the rule cap beyond 2 rules per direction (1: 0.21 N; 2, 3, 4: 0.029-0.031
+N, the data's floor), nor the acquisition length on seed 0; the number of
+triples does (seed 0: 0.105, 0.069, 0.050, 0.041, 0.029 N for 15 ... 300
+triples; on the other seeds mostly, see ``summary["claim"]
+["more_data_more_accurate"]``).
+
+A small subset can make the relevance test take position as an input (its
+spread beats the shuffled data by chance).  The controllers take ``F(v)``
+only, so such a model is used through its velocity characteristic
+(:class:`VelocityCharacteristic`: the prediction averaged over 101 positions
+across the identification data's range, as :func:`testbed.curves.model_curve`).
 
 Every controller starts at the cold identified values ``m_o = m_N /
 phi_cal``, ``k = phi_N / phi_cal`` (not the paper's 20 %-off nominal start:
@@ -18,10 +37,9 @@ comparison), so ``A0^T xi`` is "the model as identified" and
 
 Model accuracy is measured two ways: RMS of ``F_mdl(v_ref) - F_true(v_ref)``
 over the run's reference velocities (N; against the truth) and the RMS
-residual on the identification data (N; what ``delta`` controls).  A finer
-``delta`` is *not* automatically a more accurate model - the claim is tested
-against the measured accuracy, and ``summary["claim"]`` says for each signal
-whether it grows with the model error (Spearman rank correlation).
+residual on the identification data (N).  ``summary["claim"]`` says for
+each signal whether it grows with the model error (Spearman rank
+correlation over the structure-(28) runs).
 
 ``--with-29`` adds the 2m+1-parameter structure (29) for each fuzzy model.
 """
@@ -35,6 +53,7 @@ import numpy as np
 
 from ..controllers import AdaptiveBackstepping
 from ..fuzzy import build_fuzzy_model
+from ..identification import chain
 from ..output import save_figure, write_json
 from . import shared
 from .common import print_table, scenario_main
@@ -42,33 +61,77 @@ from .records import run_record
 from .shared import log
 
 NAME = "model-accuracy"
-DESCRIPTION = ("fuzzy models of coarse to fine LLP accuracy delta on the reference stage: "
+DESCRIPTION = ("fuzzy models from 15 to 300 identification triples on the reference stage: "
                "RMS current, adaptive correction and tracking error under backstepping (28)+(33c)")
 DEFAULT_DURATION = 20.0
-DEFAULT_DELTAS = (1.0, 0.1, 0.03)
+#: sizes of the nested subsets of the identification's triples the models are built from
+DEFAULT_SAMPLES = (15, 30, 60, 120, 300)
 #: cut-off of the low-pass whose residual is the current's high-frequency part, Hz
 HF_CUTOFF = 5.0
 
 
 def add_arguments(parser):
-    """Options: --deltas, --settle, --with-29."""
-    parser.add_argument("--deltas", default=",".join(f"{d:g}" for d in DEFAULT_DELTAS),
-                        help="comma-separated LLP accuracies delta, N (default "
-                             f"{','.join(f'{d:g}' for d in DEFAULT_DELTAS)})")
+    """Options: --samples, --settle, --with-29."""
+    parser.add_argument("--samples", default=",".join(str(n) for n in DEFAULT_SAMPLES),
+                        help="comma-separated numbers of identification triples the fuzzy "
+                             "models are built from (nested random subsets of the 300; default "
+                             f"{','.join(str(n) for n in DEFAULT_SAMPLES)})")
     parser.add_argument("--settle", type=float, default=5.0,
                         help="start of the metrics window, s (default 5)")
     parser.add_argument("--with-29", action="store_true",
                         help="also run structure (29) (2m+1 parameters) for each fuzzy model")
 
 
-def _deltas(text):
+def _sizes(text, available):
     try:
-        out = tuple(float(x) for x in str(text).split(",") if x.strip())
+        out = tuple(int(x) for x in str(text).split(",") if x.strip())
     except ValueError:
-        raise SystemExit(f"--deltas must be comma-separated numbers (N), got {text!r}") from None
-    if not out or not all(math.isfinite(d) and d > 0 for d in out):
-        raise SystemExit(f"--deltas must be finite and > 0 N, got {text!r}")
-    return out
+        raise SystemExit(f"--samples must be comma-separated integers, got {text!r}") from None
+    if not out or not all(10 <= n <= available for n in out):
+        raise SystemExit(f"--samples must be integers in [10, {available}] (the identification's "
+                         f"triples), got {text!r}")
+    return tuple(sorted(set(out)))
+
+
+def nested_subsets(data, sizes, seed=0):
+    """Nested random subsets of ``data``: ``{n: FrictionData}``, each holding the smaller ones.
+
+    Parameters
+    ----------
+    data : FrictionData
+    sizes : sequence of int
+        Subset sizes, each in [2, len(data)].
+    seed : int
+        Seed of the permutation (numpy ``default_rng``).
+
+    Returns
+    -------
+    dict
+        n -> the first ``n`` triples of one seeded permutation (in time order).
+    """
+    perm = np.random.default_rng(seed).permutation(len(data))
+    return {int(n): data.subset(np.sort(perm[:int(n)])) for n in sizes}
+
+
+class VelocityCharacteristic:
+    """``v -> F`` (N) of a model, its position input (if any) averaged out.
+
+    A velocity-only model is called as it is; a model with position is
+    averaged over 101 positions uniform in ``x_range`` (m), as
+    :func:`testbed.curves.model_curve` does, in one vectorised ``predict``.
+    """
+
+    def __init__(self, model, x_range):
+        self.model = model
+        self.uses_position = len(model.inputs) > 1
+        self._xs = np.linspace(float(x_range[0]), float(x_range[1]), 101)
+        self._vs = np.empty_like(self._xs)
+
+    def __call__(self, v):
+        if not self.uses_position:
+            return self.model(v)
+        self._vs.fill(float(v))
+        return float(np.mean(self.model.predict(self._vs, self._xs)))
 
 
 def _lowpass(x, cutoff, period):
@@ -161,17 +224,18 @@ def run(args) -> dict:
     study = shared.LINEAR
     out = args.out
     duration = float(args.duration)
-    deltas = _deltas(args.deltas)
     settle = shared.settle_window(args.settle, duration)
 
     log(f"[{NAME}] identification: calibration + acquisition")
     ident = shared.identify(study, seed=args.seed)
     cal, data = ident["calibration"], ident["data"]
+    sizes = _sizes(args.samples, len(data))
+    x_range = (float(np.min(data.x)), float(np.max(data.x)))
     fuzzy = {}
-    for d in deltas:
-        m = build_fuzzy_model(data, delta=d)
-        fuzzy[f"delta={d:g}"] = m
-        log(f"[{NAME}] delta = {d:g} N: {m.rules} rules")
+    for n, sub in nested_subsets(data, sizes, seed=args.seed).items():
+        m = build_fuzzy_model(sub, max_rules=chain.DEFAULT_MAX_RULES, seed=args.seed)
+        fuzzy[f"n={n}"] = m
+        log(f"[{NAME}] {n} triples: {m.rules} rules, inputs {'+'.join(m.inputs)}")
 
     P = study.parameters
     phiN, mN = P["force_constant_nominal"], P["mass_nominal"]
@@ -181,30 +245,41 @@ def run(args) -> dict:
     initial = [mN / cal.phi, phiN / cal.phi]
     common = shared.backstepping_options(study, law="c", initial=initial)
 
+    def about(m):
+        return f"{m.rules} rules" + (", position averaged out" if len(m.inputs) > 1 else "")
+
     specs = {"exact": (sliding, "2", "(28) + (33c), true LuGre sliding curve as the model")}
     for name, m in fuzzy.items():
-        specs[name] = (m, "2", f"(28) + (33c), fuzzy {name} N ({m.rules} rules)")
+        specs[name] = (m, "2", f"(28) + (33c), fuzzy model from {name[2:]} triples ({about(m)})")
     if args.with_29:
         for name, m in fuzzy.items():
-            specs[f"{name}-29"] = (m, "2m+1", f"(29) + (33c), fuzzy {name} N ({m.rules} rules)")
+            if len(m.inputs) > 1:
+                log(f"[{NAME}] {name}-29 skipped: structure (29) needs a velocity-only model")
+                continue
+            specs[f"{name}-29"] = (m, "2m+1", f"(29) + (33c), fuzzy model from {name[2:]} "
+                                              f"triples ({m.rules} rules)")
     specs["none"] = (None, "2", "(28) + (33c), F_mdl = 0")
 
     runs, recs, models = {}, {}, {}
     for name, (model, structure, desc) in specs.items():
-        kw = dict(common, structure=structure, friction_model=model)
+        ctrl_model = (VelocityCharacteristic(model, x_range) if name in fuzzy else model)
+        kw = dict(common, structure=structure, friction_model=ctrl_model)
         if structure == "2m+1":
             kw["initial"] = None        # m_oN, then the fitted theta
         c = AdaptiveBackstepping(study.k1, study.k2, **kw)
         r = shared.closed_loop(study, c, duration, settle=settle, seed=args.seed)
         r.save_npz(out / f"{name}.npz")
         runs[name] = r
-        models[name] = model
+        models[name] = ctrl_model
         w = r.t >= settle
-        e_rms, e_max, resid = _model_errors(model, truth, r.v_ref[w], data)
+        e_rms, e_max, resid = _model_errors(ctrl_model, truth, r.v_ref[w], data)
+        fz = model if hasattr(model, "rules") else None
         rec = run_record(r, desc, extra={
             "structure": structure,
-            "delta": None if model is None or model is sliding else float(model.delta_),
-            "rules": (int(model.rules) if hasattr(model, "rules") else None),
+            "samples": None if fz is None else int(name.split("=")[1].split("-")[0]),
+            "delta": None if fz is None else float(fz.delta_),
+            "rules": None if fz is None else int(fz.rules),
+            "inputs": None if fz is None else list(fz.inputs),
             "model_rms_error": e_rms, "model_max_error": e_max, "model_data_residual": resid})
         rec.update(signal_metrics(r, c, w))
         recs[name] = rec
@@ -221,12 +296,13 @@ def run(args) -> dict:
         rho = _spearman(x, [recs[n][key] for n in s28])
         claim[key] = {"spearman_vs_model_error": rho,
                       "grows_with_model_error": None if rho is None else bool(rho > 0.5)}
-    fz = [n for n in s28 if n.startswith("delta=")]
+    fz = [n for n in s28 if n.startswith("n=")]
     claim["fuzzy_only"] = {
         key: _spearman([recs[n]["model_rms_error"] for n in fz], [recs[n][key] for n in fz])
         for key in ("rms_current", "rms_correction", "rms_error")}
-    claim["finer_delta_more_accurate"] = _spearman(
-        [recs[n]["delta"] for n in fz], [recs[n]["model_rms_error"] for n in fz])
+    # the sweep orders accuracy if this is -1: more triples, smaller model error
+    claim["more_data_more_accurate"] = _spearman(
+        [recs[n]["samples"] for n in fz], [recs[n]["model_rms_error"] for n in fz])
 
     rows = []
     for name, rec in recs.items():
@@ -234,7 +310,9 @@ def run(args) -> dict:
         kcol = "-"
         if pf is not None and rec["structure"] == "2" and pi is not None:
             kcol = f"{pf[1]:.3f} ({pi[1]:.3f})"
-        rows.append((name, "-" if rec["rules"] is None else rec["rules"],
+        rules = "-" if rec["rules"] is None else (
+            f"{rec['rules']}" + (" (v, x)" if len(rec["inputs"]) > 1 else ""))
+        rows.append((name, rules,
                      rec["model_rms_error"], rec["model_data_residual"],
                      1e6 * rec["rms_error"], 1e6 * rec["max_error"], rec["rms_current"],
                      rec["rms_correction"], rec["rms_adaptive_part"], rec["rms_feedback_part"],
@@ -246,7 +324,11 @@ def run(args) -> dict:
                        "max e [um]", "RMS i [A]", "RMS corr [A]", "RMS adapt [A]",
                        "RMS fb [A]", f"RMS i>{HF_CUTOFF:g}Hz [A]", "k final (ideal)"],
                 floatfmt=".3g")
-    print("\nSpearman rank correlation with the model's RMS error (structure 28, all runs): "
+    mdma = claim["more_data_more_accurate"]
+    if mdma is not None:
+        print(f"\nSpearman rank correlation of the number of triples with the model's RMS error: "
+              f"{mdma:+.2f} (-1: more data, always a more accurate model)")
+    print("Spearman rank correlation with the model's RMS error (structure 28, all runs): "
           + ", ".join(f"{k} {claim[k]['spearman_vs_model_error']:+.2f}"
                       for k in ("rms_current", "rms_correction", "rms_adaptive_part",
                                 "rms_current_hf", "rms_error")
@@ -260,7 +342,8 @@ def run(args) -> dict:
         "reference": {"amplitude": amp, "omega": study.sine[1], "phase": study.sine[2],
                       "x0": 0.0},
         "duration_s": duration, "settle_s": settle,
-        "deltas": list(deltas), "hf_cutoff_hz": HF_CUTOFF,
+        "samples": list(sizes), "hf_cutoff_hz": HF_CUTOFF,
+        "position_average_range": list(x_range),
         "backstepping": {"k1": study.k1, "k2": study.k2, "adaptation_time": study.adaptation_time,
                          "initial": initial},
         "identification": ident["summary"],
@@ -273,8 +356,10 @@ def run(args) -> dict:
         from ..plots import studies
         fig = studies.model_accuracy({n: _as_function(models[n]) for n in s28}, data, truth,
                                      {n: runs[n] for n in s28}, {n: recs[n] for n in s28},
-                                     settle=settle, v_range=1.1 * study.sine[0] * study.sine[1],
-                                     title=f"{NAME}: fuzzy-model accuracy vs control effort")
+                                     claim=claim, settle=settle,
+                                     v_range=1.1 * study.sine[0] * study.sine[1],
+                                     title=f"{NAME}: fuzzy models from more or fewer "
+                                           f"identification triples, and the control effort")
         save_figure(fig, out / "model_accuracy.png")
     return summary
 
