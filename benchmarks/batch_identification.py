@@ -2,10 +2,10 @@
 
 Run:  python benchmarks/batch_identification.py [--sizes 16 64 256] [--single 4]
 
-For each batch size N, ``identify_batch`` runs the paper chain of
-``testbed.scenarios.shared.identify`` (linear study: 4 N calibration load at
-0.1 m/s, hold 0.5 s; 300 triples; static and fuzzy fits) on N reference
-stages ``LinearStage(seed=i)``.  Measured in the same run, interleaved (these
+For each batch size N, ``identify_friction_batch`` runs the one identification
+chain (:func:`testbed.identification.identify_friction`: 4 N calibration load,
+a 25 s 20-level speed sweep, 300 triples; static and fuzzy fits) on N
+reference stages ``LinearStage(seed=i)``.  Measured in the same run, interleaved (these
 machines are noisy, so only ratios mean something):
 
 * ``bare``: microseconds per physics step of ``mujoco.mj_step(m, d, N)`` on
@@ -15,8 +15,8 @@ machines are noisy, so only ratios mean something):
   2N axes; acquisition: N axes), from building the ``AxisBatch`` to its
   ``close()``, over ``sum(n_axes * physics_steps)``; shown with and without
   the model build (``AxisBatch(...)``), as a ratio to ``bare``;
-* chain per plant: ``identify_batch`` wall time / N (and the part spent in
-  the two batches), against the single lane (``identify()`` per plant) timed
+* chain per plant: ``identify_friction_batch`` wall time / N (and the part spent in
+  the two batches), against the single lane (``identify_friction`` per plant) timed
   on ``--single`` plants.  The fits (static Stribeck, fuzzy model) run per
   plant in both.
 
@@ -33,9 +33,9 @@ import mujoco
 
 import testbed as tb
 import testbed.identification.batch as batch_module
-from testbed.identification import identify_batch
+from testbed.identification import identify_friction, identify_friction_batch
 from testbed.plant import AxisBatch
-from testbed.scenarios.shared import LINEAR, identify
+from testbed.scenarios.shared import LINEAR
 
 
 class _TimedBatch(AxisBatch):
@@ -67,20 +67,19 @@ def bare_us(repeats=3, nsteps=20000):
 
 
 def single_chain(seeds):
-    """Wall seconds per plant of the single lane's chain (``identify``)."""
+    """Wall seconds per plant of the single lane's chain (``identify_friction``)."""
     t0 = time.perf_counter()
     for s in seeds:
-        identify(LINEAR, s)
+        identify_friction(LINEAR.new_axis(s), seed=s)
     return (time.perf_counter() - t0) / len(seeds)
 
 
 def batch_chain(n):
-    """``(seconds, batch log)`` of ``identify_batch`` on ``n`` reference stages."""
+    """``(seconds, batch log)`` of ``identify_friction_batch`` on ``n`` reference stages."""
     axes = [LINEAR.new_axis(s) for s in range(n)]
     _TimedBatch.log = []
     t0 = time.perf_counter()
-    identify_batch(axes, LINEAR.known_force, calibration_speeds=LINEAR.calibration_speeds,
-                   seed=list(range(n)))
+    identify_friction_batch(axes, seed=list(range(n)))
     return time.perf_counter() - t0, list(_TimedBatch.log)
 
 
@@ -90,8 +89,7 @@ def main():
     ap.add_argument("--single", type=int, default=4, help="plants timed on the single lane")
     args = ap.parse_args()
     batch_module.AxisBatch = _TimedBatch
-    identify_batch([LINEAR.new_axis(0)], LINEAR.known_force,
-                   calibration_speeds=LINEAR.calibration_speeds, n=50)   # warm up numba, caches
+    identify_friction_batch([LINEAR.new_axis(0)], duration=6.0, samples=50)   # warm up caches
     bares = [bare_us()]
     single = single_chain(list(range(args.single)))
     rows = []
@@ -106,7 +104,7 @@ def main():
     ref = min(bares)
     print(f"bare mj_step, reference stage: {ref:.3f} us/step (best; median "
           f"{statistics.median(bares):.3f}); single-lane chain: {single:.3f} s/plant "
-          f"(identify(), {args.single} plants)\n")
+          f"(identify_friction(), {args.single} plants)\n")
     print("| N | axis-steps | us/axis-step | ratio to bare | ratio without build "
           "| build s | chain s/plant | of which simulation | single s/plant | speed-up |")
     print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")

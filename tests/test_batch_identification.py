@@ -7,8 +7,8 @@ import pytest
 
 import testbed as tb
 from testbed.identification import (SpeedSweep, acquire, acquire_batch, calibrate_force_constant,
-                                    calibrate_force_constant_batch, identify_batch)
-from testbed.scenarios.shared import LINEAR, identify
+                                    calibrate_force_constant_batch, identify_friction,
+                                    identify_friction_batch)
 
 
 def _linear_plants():
@@ -102,16 +102,21 @@ def test_acquisition_batch_default_sweeps_and_observers():
             (twins[i].v_est, twins[i].f_est, twins[i].e_v)
 
 
-def test_identify_batch_is_the_paper_chain():
+def test_identify_friction_batch_is_the_one_chain():
+    """The batched chain equals identify_friction (the chain every scenario uses) per
+    plant, on heterogeneous stages (short acquisition: 6 s, 60 triples)."""
     seeds = [0, 1, 2]
-    res = identify_batch([LINEAR.new_axis(s) for s in seeds], LINEAR.known_force,
-                         calibration_speeds=LINEAR.calibration_speeds, seed=seeds)
-    for r, s in zip(res, seeds):
-        ref = identify(LINEAR, s)
-        assert _same_calibration(r.calibration, ref["calibration"])
-        assert _same_data(r.data, ref["data"])
-        assert r.fit.params() == ref["fit"].params()
-        assert r.model.to_json() == ref["model"].to_json()
+    plants = [dict(), dict(mass=2.9, force_constant=10.5),
+              dict(friction=tb.LuGre(1e6, 800.0, 2.4, 3.3, 0.012, 5.0)
+                   + tb.Ripple([0.3, 0.0], 0.024, [0.0, 0.3]))]
+    res = identify_friction_batch([tb.LinearStage(seed=s, **p) for s, p in zip(seeds, plants)],
+                                  duration=6.0, samples=60, seed=seeds)
+    for r, s, p in zip(res, seeds, plants):
+        ref = identify_friction(tb.LinearStage(seed=s, **p), duration=6.0, samples=60, seed=s)
+        assert _same_calibration(r.calibration, ref.calibration)
+        assert _same_data(r.data, ref.data)
+        assert r.fit.params() == ref.fit.params()
+        assert r.model.to_json() == ref.model.to_json()
 
 
 def test_batch_identification_bad_input():
@@ -152,5 +157,7 @@ def test_batch_identification_bad_input():
         acquire_batch(axes, excitation=sweep, n=5)
     with pytest.raises(ValueError, match=r"axes\[0\]: n=600 triples need"):
         acquire_batch(axes, excitation=sweep, n=600)
-    with pytest.raises(ValueError, match=r"delta\[1\] must be > 0 N"):
-        identify_batch(axes, 4.0, calibration_speeds=[0.1], delta=[0.05, -1.0])
+    with pytest.raises(ValueError, match=r"delta must be > 0 N"):
+        identify_friction_batch(axes, delta=-1.0)
+    with pytest.raises(ValueError, match=r"seed must be one value or one per axis \(2\)"):
+        identify_friction_batch(axes, seed=[1, 2, 3])

@@ -27,13 +27,10 @@ Examples
 from __future__ import annotations
 
 import copy
-from typing import NamedTuple
 
 import numpy as np
 
 from ..controllers.velocity import VelocityLoop
-from ..data import FrictionData
-from ..fuzzy import build_fuzzy_model
 from ..observer import FrictionObserver
 from ..plant import Axis, AxisBatch
 from ..trajectories import SpeedSweep
@@ -43,32 +40,9 @@ from .acquisition import DEFAULT_POLES, acquisition_plan, acquisition_rng, sampl
 from .axes import with_load
 from .batch_runs import Loops, plateaus_batch, sweeps_batch
 from .calibration import ForceConstantCalibration, calibration_inputs, calibration_result
-from .fits import StribeckFit, fit_static
 from .progress import progress_reporter
 
-__all__ = ["calibrate_force_constant_batch", "acquire_batch", "identify_batch",
-           "PlantIdentification"]
-
-
-class PlantIdentification(NamedTuple):
-    """One plant's result of :func:`identify_batch`.
-
-    Attributes
-    ----------
-    calibration : ForceConstantCalibration
-        The calibrated force constant ``phi``, N/A.
-    data : FrictionData
-        The acquired triples, true newtons.
-    fit : StribeckFit
-        Static Stribeck fit of ``data``.
-    model : FuzzyFrictionModel
-        The fuzzy model built from ``data``.
-    """
-
-    calibration: ForceConstantCalibration
-    data: FrictionData
-    fit: StribeckFit
-    model: object
+__all__ = ["calibrate_force_constant_batch", "acquire_batch"]
 
 
 # ----------------------------------------------------------------------------- arguments
@@ -300,62 +274,3 @@ def acquire_batch(axes, observers=None, excitation=None, n: int = 300,
         batch.close()
     return [sampled_data(rngs[i], plans[i], batch.kind, of, *(r[i] for r in rec))[0]
             for i in range(m)]
-
-
-# ----------------------------------------------------------------------------- the chain
-def identify_batch(axes, known_force, *, calibration_speeds, hold: float = 0.5, n: int = 300,
-                   seed=0, delta=None, progress=None) -> list:
-    """The paper's identification chain for every plant of a batch.
-
-    Per axis, as :func:`testbed.scenarios.shared.identify` does on one:
-    calibrate the force constant against ``known_force`` (plateaus at
-    ``calibration_speeds``, ``hold``), acquire ``n`` triples in true newtons
-    with the calibrated constant and the axis' ``seed``, fit the static
-    Stribeck curve and build the fuzzy model with ``delta`` (default 2.5 %
-    of the fitted Coulomb level).  The simulations run batched
-    (:func:`calibrate_force_constant_batch`, :func:`acquire_batch`), the fits
-    per axis.  With ``axes[i] = study.new_axis(s_i)`` and ``seed[i] = s_i``
-    element ``i`` equals ``identify(study, s_i, n, delta)``.
-
-    Parameters
-    ----------
-    axes : sequence of Axis
-        Axes of one kind (see :class:`testbed.AxisBatch`).
-    known_force : float or sequence of float
-        Calibration load, N (N m), non-zero.
-    calibration_speeds : sequence of float
-        Calibration plateau speeds, m/s (rad/s).
-    hold : float, optional
-        Averaging time per calibration plateau, s.
-    n : int, optional
-        Triples per plant.
-    seed : int, None or a sequence of them, optional
-        Sampling seed(s) of the acquisition: one for all, or one per axis.
-    delta : None, float or sequence of float, optional
-        LLP accuracy of the fuzzy models, N (N m); ``None``: ``0.025 |fc|``
-        of each plant's static fit.
-    progress : None, bool or callable, optional
-        See :func:`~testbed.identification.progress.progress_reporter`.
-
-    Returns
-    -------
-    list of PlantIdentification
-        One per axis, in order.
-    """
-    axes = _axes(axes)
-    deltas = _per_axis("delta", delta, len(axes),
-                       lambda nm, v: positive(nm, v, "N", allow_none=True))
-    report = progress_reporter(progress)
-    part = lambda a, b: (lambda f, msg: report(a + (b - a) * f, msg))  # noqa: E731
-    cals = calibrate_force_constant_batch(axes, known_force, speeds=calibration_speeds,
-                                          hold=hold, progress=part(0.0, 0.1))
-    data = acquire_batch(axes, force_constant=[c.phi for c in cals], n=n, seed=seed,
-                         progress=part(0.1, 0.8))
-    out = []
-    for i, (cal, d, dl) in enumerate(zip(cals, data, deltas)):
-        report(0.8 + 0.2 * i / len(axes), f"fits: plant {i + 1}/{len(axes)}")
-        fit = fit_static(d)
-        model = build_fuzzy_model(d, delta=0.025 * abs(fit.fc) if dl is None else dl)
-        out.append(PlantIdentification(cal, d, fit, model))
-    report(1.0, "identification: done")
-    return out
