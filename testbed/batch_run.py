@@ -32,11 +32,16 @@ from . import validation as V
 from .controllers.batch import PerAxis, vectorise
 from .plant.batch import AxisBatch
 
-__all__ = ["simulate_batch", "BatchRun", "RECORDABLE"]
+__all__ = ["simulate_batch", "BatchRun", "RECORDABLE", "RUN_FIELDS"]
 
 #: Fields :func:`simulate_batch` can record per axis (each a (periods, axes) array).
 RECORDABLE = ("x", "v", "x_meas", "v_est", "current", "command", "saturated", "friction",
-              "error")
+              "error", "v_ref", "e1", "e2", "vd_dot", "parameters", "regressor")
+#: What :meth:`BatchRun.run` needs: ``record="run"`` records all of it.
+RUN_FIELDS = ("x", "v", "x_meas", "v_est", "current", "command", "saturated", "friction",
+              "v_ref", "e1", "e2", "vd_dot", "parameters", "regressor")
+_PER_AXIS = ("parameters", "regressor")              # one (m, p) array per recorded axis
+_CONTROLLER = ("e1", "e2", "vd_dot", "parameters", "regressor")
 
 
 @dataclass
@@ -79,6 +84,55 @@ class BatchRun:
     record_axes: np.ndarray
     wall_time: float = 0.0
     _acc: dict = field(default_factory=dict, repr=False)
+    _plant: dict = field(default_factory=dict, repr=False)
+
+    def run(self, i) -> "Run":
+        """Axis ``i`` as the :class:`testbed.Run` :func:`testbed.simulate` gives alone.
+
+        Needs ``simulate_batch(..., record="run", decimate=1)`` and ``i`` among
+        the recorded axes; the arrays are cut where the axis stopped.
+        """
+        from .run import Run
+
+        missing = [f for f in RUN_FIELDS if f not in self.records]
+        if missing:
+            raise ValueError(f"run() needs the fields {missing} recorded: simulate_batch(..., "
+                             "record='run')")
+        cols = np.flatnonzero(self.record_axes == i)
+        if not cols.size:
+            raise ValueError(f"axis {i} was not recorded (record_axes {self.record_axes})")
+        j = int(cols[0])
+        m = int(self.periods[i])
+        rec = self.records
+        ctrl = self._plant["controllers"][i]
+        has_par = rec["parameters"][j] is not None
+        has_xi = has_par and rec["regressor"][j] is not None
+        has_err = not np.all(np.isnan(rec["e1"][:m, j])) if m else False
+
+        def col(name, dtype=float):
+            return rec[name][:m, j].astype(dtype)
+
+        m_o = float(self._plant["mass"][i] / self._plant["force_constant"][i])
+        phi = float(self._plant["force_constant"][i])
+        run = Run(t=self.t[:m].copy(), x_ref=self.x_ref[:m].copy(), v_ref=col("v_ref"),
+                  x=col("x"), v=col("v"), x_meas=col("x_meas"), v_est=col("v_est"),
+                  current=col("current"), command=col("command"),
+                  saturated=col("saturated", bool), friction=col("friction"),
+                  parameters=rec["parameters"][j][:m].copy() if has_par else None,
+                  regressor=rec["regressor"][j][:m].copy() if has_xi else None,
+                  e1=col("e1") if has_err else None, e2=col("e2") if has_err else None,
+                  vd_dot=col("vd_dot") if has_xi else None, settle=self.settle,
+                  diverged=self.diverged[i], m_o_true=m_o, force_constant=phi,
+                  parameter_names=getattr(ctrl, "parameter_names", None),
+                  controller=self.controllers[i], wall_time=self.wall_time / self.n)
+        if has_xi:
+            run.D_true = m_o * run.vd_dot + run.friction / phi
+            lyap = getattr(ctrl, "lyapunov", None)
+            if callable(lyap) and has_err and m:
+                A_star = run.ideal_parameters()
+                if A_star is not None:
+                    run.lyapunov = lyap(m_o, A_star, e1=run.e1, e2=run.e2, A_hat=run.parameters)
+        return run
 
     def __getattr__(self, name):
         records = self.__dict__.get("records", {})
@@ -188,6 +242,41 @@ def _normal_equations(final, xtx, xtd, cnt, live, sat, window, par, X, D):
                     xtx[which, j, a, b] += xa * X[j, b]
 
 
+def _controller_values(g, j):
+    """``{e1, e2, vd_dot, parameters, regressor}`` of member ``j`` of a group (None: absent)."""
+    if isinstance(g, PerAxis):
+        c = g.controllers[j]
+        par = getattr(c, "parameters", None)
+        has_xi = par is not None and hasattr(c, "regressor") and hasattr(c, "vd_dot")
+        return {"e1": getattr(c, "e1", None), "e2": getattr(c, "e2", None),
+                "vd_dot": c.vd_dot if has_xi else None,
+                "parameters": None if par is None else np.atleast_1d(par),
+                "regressor": np.atleast_1d(c.regressor) if has_xi else None}
+    if hasattr(g, "regressor"):
+        return {"e1": g.e1[j], "e2": g.e2[j], "vd_dot": g.vd_dot[j],
+                "parameters": g.parameters[j], "regressor": g.regressor[j]}
+    return {"e1": None, "e2": None, "vd_dot": None, "parameters": None, "regressor": None}
+
+
+def _record_controllers(groups, extras, records, col_of, r, m_rec, live):
+    for idx, g in groups:
+        for j, i in enumerate(idx):
+            col = col_of.get(int(i))
+            if col is None or not live[i]:
+                continue
+            vals = _controller_values(g, j)
+            for f in extras:
+                v = vals[f]
+                if v is None:
+                    continue
+                if f in _PER_AXIS:
+                    if records[f][col] is None:
+                        records[f][col] = np.full((m_rec, v.size), np.nan)
+                    records[f][col][r] = v
+                else:
+                    records[f][r, col] = v
+
+
 def _check_reference(reference):
     if not callable(reference):
         raise TypeError(f"reference must be callable as reference(t) -> Reference(x, v, a, j), "
@@ -200,7 +289,8 @@ def _check_reference(reference):
 
 
 def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_error=1.0,
-                   record=(), record_axes=None, decimate=1, progress=None) -> BatchRun:
+                   record=(), record_axes=None, decimate=1, progress=None,
+                   min_group=1) -> BatchRun:
     """Run one controller per axis of ``batch`` for ``duration`` seconds.
 
     Parameters
@@ -218,14 +308,19 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
         Start of the metrics window, s (0 <= settle < duration).
     max_error : float or None, default 1.0
         Divergence limit on ``|x - x_ref|``, m (rad); None: none.
-    record : sequence of str, default ()
-        Fields to keep as arrays (:data:`RECORDABLE`).
+    record : sequence of str or "run", default ()
+        Fields to keep as arrays (:data:`RECORDABLE`); ``"run"``: every field
+        :meth:`BatchRun.run` needs to rebuild each axis' :class:`testbed.Run`.
     record_axes : sequence of int or None
         Axes to record (default: all, if ``record`` is given).
     decimate : int, default 1
         Keep every ``decimate``-th period of the records.
     progress : callable or None
         ``progress(fraction)`` called about every 1 % of the run.
+    min_group : int, default 1
+        Groups of fewer axes than this run per axis (the scalar controllers):
+        numpy's per-call cost makes a vectorised update of one or two axes
+        slower than the plain controller.  The results are the same.
 
     Returns
     -------
@@ -257,7 +352,7 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
     settle = V.real("settle", settle, ge=0.0, lt=duration, unit="s (0 <= settle < duration)")
     max_error = V.positive("max_error", max_error, "m", allow_none=True)
     decimate = V.integer("decimate", decimate, ge=1)
-    record = tuple(record)
+    record = RUN_FIELDS if isinstance(record, str) and record == "run" else tuple(record)
     for f in record:
         V.choice("record", f, RECORDABLE)
     rec_axes = np.arange(n) if record_axes is None else np.asarray(record_axes, dtype=int)
@@ -268,7 +363,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
 
     for c in controllers:
         c.reset()
-    groups = vectorise(controllers)
+    min_group = V.integer("min_group", min_group, ge=1)
+    groups = vectorise(controllers, min_group=min_group)
     for _, g in groups:
         if not isinstance(g, PerAxis):
             g.reset()
@@ -289,7 +385,12 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
                               "xtx": np.zeros((2, ng, p, p)), "xtd": np.zeros((2, ng, p)),
                               "cnt": np.zeros((2, ng), dtype=np.int64)})
     m_rec = -(-nper // decimate)
-    records = {f: np.full((m_rec, rec_axes.size), np.nan) for f in record}
+    records = {f: np.full((m_rec, rec_axes.size), np.nan) for f in record if f not in _PER_AXIS}
+    for f in record:
+        if f in _PER_AXIS:
+            records[f] = [None] * rec_axes.size
+    col_of = {int(a): j for j, a in enumerate(rec_axes)}
+    extras = [f for f in record if f in _CONTROLLER]
     t_rec = np.full(m_rec, np.nan)
     xr_rec = np.full(m_rec, np.nan)
     alive = np.ones(n, dtype=bool)
@@ -318,7 +419,7 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
                 cmd[idx] = g.update(sample.x[idx], sample.v[idx], sample.saturated[idx], ref)
         bad = ~np.isfinite(cmd)
         if bad.any():
-            stop(bad, lambda i: f"non-finite current command {cmd[i]!r} at t = {t_k:.6g} s")
+            stop(bad, lambda i: f"non-finite current command {float(cmd[i])!r} at t = {t_k:.6g} s")
         err = np.abs(ref.x - xt)
         if max_error is not None:
             far = err > max_error
@@ -338,10 +439,14 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
             t_rec[r], xr_rec[r] = t_k, ref.x
             vals = {"x": xt, "v": vt, "x_meas": before.x, "v_est": before.v,
                     "current": sample.current, "command": cmd, "saturated": sample.saturated,
-                    "error": ref.x - xt}
+                    "error": ref.x - xt, "v_ref": np.full(n, ref.v)}
             for f in record:
+                if f in _CONTROLLER:
+                    continue
                 val = batch.friction_force if f == "friction" else vals[f]
                 records[f][r] = np.where(live[rec_axes], val[rec_axes], np.nan)
+            if extras:
+                _record_controllers(groups, extras, records, col_of, r, m_rec, live)
         _accumulate(acc["n"], acc["se2"], acc["maxe"], acc["si2"], acc["maxi"], acc["nsat"],
                     acc["nlim"], live, t_k >= settle, ref.x, xt, sample.current,
                     sample.saturated, cmd, lim)
@@ -364,6 +469,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
     run = BatchRun(n=n, duration=duration, settle=settle, periods=periods, diverged=diverged,
                    controllers=[repr(c) for c in controllers], t=t_rec, x_ref=xr_rec,
                    records=records, record_axes=rec_axes,
-                   wall_time=time.perf_counter() - wall0, _acc=acc)
+                   wall_time=time.perf_counter() - wall0, _acc=acc,
+                   _plant={"controllers": controllers, "mass": batch.mass.copy(),
+                           "force_constant": batch.force_constant.copy()})
     return run
 

@@ -193,7 +193,7 @@ def test_a_scenario_npz_loads_as_the_run_it_saved(tmp_path, monkeypatch):
     monkeypatch.setattr(Run, "save_npz", keep)
     out = tmp_path / "rp"
     assert cli.main(["run", "rotary-paper", "--out", str(out), "--duration", "0.3",
-                     "--no-plots", "--jobs", "1"]) == 0
+                     "--no-plots"]) == 0
     assert len(saved) == 7
     for path, run in saved.items():
         back = Run.load(path)

@@ -183,13 +183,14 @@ def test_scenario_prints_table_and_progress(linear_out):
 
 def test_settle_option():
     from testbed.scenarios.common import build_parser
-    ns = build_parser(linear_paper).parse_args(["--settle", "2.5", "--jobs", "1"])
-    assert ns.settle == 2.5 and ns.jobs == 1 and ns.duration == 40.0
+    ns = build_parser(linear_paper).parse_args(["--settle", "2.5", "--set", "mass=3.0"])
+    assert ns.settle == 2.5 and ns.duration == 40.0 and ns.set == ["mass=3.0"]
+    assert not hasattr(ns, "jobs")          # the fork pool is gone: the runs are one batch
 
 
 def test_rotary_paper_smoke_no_plots(tmp_path, capsys):
     out = tmp_path / "rp"
-    rotary_paper.main(["--out", str(out), "--duration", "3", "--no-plots", "--jobs", "1",
+    rotary_paper.main(["--out", str(out), "--duration", "3", "--no-plots",
                       "--arrays", "full"])
     s = _check_summary(out, rotary_paper, "rotary", paper.ROTARY)
     assert not list(out.glob("*.png"))

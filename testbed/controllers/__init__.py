@@ -4,9 +4,9 @@
 frequency the studies design their PID for.
 """
 
-from .base import Controller
+from .base import Controller, ScaledModel
 from .backstepping import AdaptiveBackstepping, backstepping_bandwidth
 from .pid import PID
 from .velocity import VelocityLoop
 
-__all__ = ["Controller", "AdaptiveBackstepping", "PID", "VelocityLoop", "backstepping_bandwidth"]
+__all__ = ["Controller", "ScaledModel", "AdaptiveBackstepping", "PID", "VelocityLoop", "backstepping_bandwidth"]

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..validation import positive
 
-__all__ = ["Controller", "model_function"]
+__all__ = ["Controller", "model_function", "ScaledModel"]
 
 
 def _scalar(y):
@@ -25,6 +25,30 @@ def _scalar(y):
         return float(y)
     except TypeError:
         return float(np.asarray(y, dtype=float).ravel()[0])
+
+
+class ScaledModel:
+    """``model(v) * factor``: a friction model in other force units (true N -> nominal N).
+
+    A controller told the nominal force constant ``phi_N`` divides a model's
+    force by it; a model in true newtons then wants ``factor = phi_N / phi_cal``
+    (``phi_cal`` the calibrated constant) so that the current is
+    ``F_mdl / phi_cal``.
+
+    Examples
+    --------
+    >>> ScaledModel(lambda v: 3.0 * v, 0.5)(2.0)
+    3.0
+    """
+
+    def __init__(self, model, factor):
+        self.model, self.factor = model, float(factor)
+
+    def __call__(self, v):
+        return self.model(v) * self.factor
+
+    def __repr__(self):
+        return f"ScaledModel({self.model!r}, factor={self.factor!r})"
 
 
 def model_function(model, name="friction_model"):

@@ -305,8 +305,9 @@ def _group_key(c):
     return ("per-axis",)
 
 
-def vectorise(controllers):
-    """Group ``controllers`` (one per axis) for batch updates.
+def vectorise(controllers, min_group=1):
+    """Group ``controllers`` (one per axis) for batch updates; groups of fewer than
+    ``min_group`` axes run per axis (:class:`PerAxis`).
 
     Returns
     -------
@@ -320,6 +321,8 @@ def vectorise(controllers):
     out = []
     for key, idx in groups.items():
         cs = [controllers[i] for i in idx]
+        if len(cs) < min_group:
+            key = ("per-axis",)
         if key[0] == "backstepping":
             batch = BatchBackstepping(cs)
         elif key[0] == "pid":

@@ -53,17 +53,23 @@ crossover, Ms), ``fuzzy_model.json``, ``identification.npz`` and, unless
 from __future__ import annotations
 
 import json
+import math
 import time
 
 import numpy as np
 
-from ..controllers import AdaptiveBackstepping, backstepping_bandwidth
+from ..batch_run import simulate_batch
+from ..controllers import backstepping_bandwidth
 from ..output import save_figure, write_json, write_npz
+from ..plant import AxisBatch
+from ..studies.controllers import LEAK_RATE_B, ControllerContext, describe, make_controller  # noqa: F401
+from ..studies.plants import build_axis
+from ..trajectories import EntryFromRest
 from ..progress import bar as progress_bar
 from .common import print_table, scenario_main
+from .options import plant_overrides, user_controllers
 from .records import run_record, short_runs
-from .shared import (LINEAR, ROTARY, AxisStudy, backstepping_options, closed_loop, design_pid,
-                     identify, log, settle_window)
+from .shared import LINEAR, ROTARY, AxisStudy, identify, log, settle_window
 
 __all__ = ["AxisStudy", "LINEAR", "ROTARY", "add_arguments", "identify", "backstepping_bandwidth",
            "make_controllers", "run_study", "entry_points", "RUN_ORDER", "format_parameters"]
@@ -75,24 +81,46 @@ DEFAULT_SETTLE = 10.0
 RUN_ORDER = ("backstepping-fuzzy", "backstepping-fuzzy-27a", "backstepping-fuzzy-29b",
              "backstepping-literal", "backstepping-no-model", "pid", "pid-fuzzy-ff")
 
-#: Leakage of law (33b): delta is chosen so that the fastest leak rate delta * Gamma_jj
-#: is this, 1/s - slow against the adaptation, so the bias it puts on A_hat stays small.
-#: (A fixed delta = 1e-3 with Gamma_m ~ 1e3 leaks m_o at ~1 1/s: measured m_o -> -0.1.)
-LEAK_RATE_B = 0.01
+#: Groups of fewer controllers of one kind than this run as plain (scalar) controllers in
+#: the batch: numpy's per-call cost makes vectorising one or two axes slower.
+MIN_GROUP = 3
 
 
 def add_arguments(parser):
-    """The study's own option: ``--settle``."""
+    """The study's own options: ``--settle``, ``--entry``, the plant and user controllers."""
     parser.add_argument("--settle", type=float, default=DEFAULT_SETTLE,
                         help=f"start of the metrics window, s (default {DEFAULT_SETTLE:g}; "
                              f"half the duration if that is shorter)")
-    parser.add_argument("--jobs", type=int, default=2,
-                        help="closed-loop runs in parallel processes (default 2; 1: in turn)")
+    parser.add_argument("--entry", type=float, default=0.0,
+                        help="enter the reference from rest over this many s "
+                             "(testbed.EntryFromRest); default 0: the paper's start, x(0) = 0 "
+                             "against x_d(0) = 0.28 m (1.06 rad)")
+    from .options import add_plant_arguments
+    add_plant_arguments(parser)
 
 
 # ----------------------------------------------------------------------------- controllers
-def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RUN_ORDER):
-    """The study's controllers.
+def study_context(study: AxisStudy, ident=None, *, reference=None, current_limit="plant"):
+    """The :class:`testbed.studies.controllers.ControllerContext` of a paper study.
+
+    The nominal (nameplate) mass and force constant, the control period, the
+    drive's current limit, the reference and the identification's model,
+    static fit and calibrated force constant.
+    """
+    P = study.parameters
+    limit = P["current_limit"] if current_limit == "plant" else current_limit
+    extra = {}
+    if ident is not None:
+        extra = dict(friction_model=ident["model"], static_fit=ident["fit"],
+                     force_constant_calibrated=float(ident["calibration"].phi))
+    return ControllerContext.nominal(study.kind, study.reference() if reference is None
+                                     else reference, current_limit=limit, k1=study.k1,
+                                     k2=study.k2, adaptation_time=study.adaptation_time, **extra)
+
+
+def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RUN_ORDER,
+                     context=None):
+    """The study's controllers (built by :mod:`testbed.studies.controllers`).
 
     Parameters
     ----------
@@ -105,6 +133,8 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
         Calibrated force constant, N/A (N m/A): the feedforward's divisor.
     which : sequence of str
         Run names (see :data:`RUN_ORDER`).
+    context : ControllerContext, optional
+        Overrides the context built from the arguments (reference, current limit).
 
     Returns
     -------
@@ -112,39 +142,13 @@ def make_controllers(study: AxisStudy, model, B_fit, phi_calibrated, *, which=RU
         name -> (controller, one-line description); the backstepping loop's
         crossover (Hz) the PID is designed for.
     """
-    common = backstepping_options(study)
-
-    def bs(**kw):
-        args = dict(common, structure="2", law="c", friction_model=model)
-        args.update(kw)
-        c = AdaptiveBackstepping(study.k1, study.k2, **args)
-        if args["law"] == "b":
-            args["delta"] = LEAK_RATE_B / float(np.max(c.gamma))
-            c = AdaptiveBackstepping(study.k1, study.k2, **args)
-        return c
-
-    out = {}
-    builders = {
-        "backstepping-fuzzy": (lambda: bs(), "(28) + (33c), desired regressor [paper]"),
-        "backstepping-fuzzy-27a": (lambda: bs(structure="1", law="a"),
-                                   "(27) + (33a), one parameter"),
-        "backstepping-fuzzy-29b": (lambda: bs(structure="2m+1", law="b"),
-                                   "(29) + (33b), 2m+1 parameters"),
-        "backstepping-literal": (lambda: bs(regressor="literal"),
-                                 "(28) + (33c), literal regressor (24)"),
-        "backstepping-no-model": (lambda: bs(friction_model=None), "(28) + (33c), F_mdl = 0"),
-    }
-    P = study.parameters
-    fc_hz = backstepping_bandwidth(study.k1, study.k2, P["mass_nominal"],
-                                   P["force_constant_nominal"], B_fit)
-    # feedforward current F_mdl (true N) / calibrated phi (see design_pid)
-    builders["pid"] = (lambda: design_pid(study, B_fit)[0],
-                       f"PID.design, crossover {fc_hz:.1f} Hz, PM 60 deg")
-    builders["pid-fuzzy-ff"] = (lambda: design_pid(study, B_fit, model, phi_calibrated)[0],
-                                "the same PID + fuzzy feedforward")
-    for name in which:
-        make, desc = builders[name]
-        out[name] = (make(), desc)
+    from types import SimpleNamespace
+    if context is None:
+        fit = SimpleNamespace(B=float(B_fit))
+        context = study_context(study, {"model": model, "fit": fit,
+                                        "calibration": SimpleNamespace(phi=phi_calibrated)})
+    fc_hz = context.pid_crossover_hz()
+    out = {name: (make_controller(name, context), describe(name)) for name in which}
     return out, fc_hz
 
 
@@ -184,83 +188,73 @@ def format_parameters(rec):
     return "; ".join(parts)
 
 
-def _one_run(spec, name):
-    """Build the controller ``name`` afresh and run it; returns (name, Run, wall s)."""
-    from ..fuzzy import FuzzyFrictionModel
-
-    study, model_json, B_fit, phi_cal, duration, settle, seed = spec
-    model = FuzzyFrictionModel.from_json(model_json)
-    (c, _), = make_controllers(study, model, B_fit, phi_cal, which=(name,))[0].values()
-    axis = study.new_axis(seed)
-    t0 = time.perf_counter()
-    run = closed_loop(study, c, duration, settle=settle, axis=axis)
-    return name, run, time.perf_counter() - t0
-
-
-_SPEC = None
-
-
-def _run_worker(name):
-    return _one_run(_SPEC, name)
-
-
 def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
     """Identification, every run of ``which``, table, npz, figures; returns the summary."""
     out = args.out
     duration = float(args.duration)
     settle_used = settle_window(getattr(args, "settle", DEFAULT_SETTLE), duration)
 
+    plant = plant_overrides(args, study.kind)
+    users = user_controllers(args)
+    reference = study.reference()
+    entry = float(getattr(args, "entry", 0.0) or 0.0)
+    if entry > 0.0:
+        reference = EntryFromRest(reference, entry)
+
+    def new_axis():
+        return build_axis(study.kind, plant, seed=args.seed)
+
     log(f"[{scenario}] identification: calibration + acquisition (300 triples, 25 s sweep) "
-        f"+ fuzzy model")
-    ident = identify(study, seed=args.seed)
+        f"+ fuzzy model" + (f"; plant {plant}" if plant else ""))
+    ident = identify(study, seed=args.seed, axis=new_axis())
     log(f"[{scenario}] identification done: phi = {ident['calibration'].phi:.5g}, "
         f"{ident['summary']['fuzzy_rules']} rules ({ident['summary']['wall_time_s']:.1f} s wall)")
     d = ident["data"]
     write_npz(out / "identification.npz", x=d.x, v=d.v, f=d.f)
     write_json(out / "fuzzy_model.json", json.loads(ident["model"].to_json()))
 
-    spec = (study, ident["model"].to_json(), float(ident["fit"].B),
-            float(ident["calibration"].phi), duration, settle_used, args.seed)
-    ctrls, fc_hz = make_controllers(study, ident["model"], ident["fit"].B,
-                                    ident["calibration"].phi, which=which)
-    jobs = max(1, min(int(getattr(args, "jobs", 1) or 1), len(which)))
+    axis0 = new_axis()
+    ctx = study_context(study, ident, reference=reference, current_limit=axis0.current_limit)
+    fc_hz = ctx.pid_crossover_hz()
+    ctrls = {name: (make_controller(name, ctx), describe(name)) for name in which}
+    for name, factory in users:
+        ctrls[name] = (make_controller(name, ctx, factory=factory), describe(name, factory))
+    which = tuple(ctrls)
     runs, recs = {}, {}
     t_runs = time.perf_counter()
-    # a bar over the runs (rate, ETA; only on a terminal), then one summary line
-    bar = progress_bar(len(which), desc=f"[{scenario}] closed-loop runs", unit="run",
+    # every controller on its own copy of the plant, all in one batch (axis i of a batch
+    # is the single lane's run, bit for bit); a bar over the simulated time
+    batch = AxisBatch([axis0] + [new_axis() for _ in which[1:]])
+    batch.reset(x=0.0, v=0.0)
+    bar = progress_bar(100, desc=f"[{scenario}] {len(which)} closed-loop runs", unit="%",
                        leave=False)
+    state = {"done": 0}
 
-    def done(name, run, wall):
+    def tick(frac):
+        k = int(100 * frac)
+        if k > state["done"]:
+            bar.update(k - state["done"])
+            state["done"] = k
+
+    with bar:
+        br = simulate_batch(batch, [ctrls[n][0] for n in which], reference, duration,
+                            settle=settle_used, max_error=4.0 * study.sine[0], record="run",
+                            progress=tick, min_group=MIN_GROUP)
+    batch.close()
+    for i, name in enumerate(which):
+        run = br.run(i)
         run.save_npz(out / f"{name}.npz", arrays=getattr(args, "arrays", "compact"))
         c, desc = ctrls[name]
         runs[name] = run
-        recs[name] = r = run_record(run, desc, study=study, controller=c)
+        recs[name] = run_record(run, desc, study=study, controller=c)
         if run.diverged:
             log(f"[{scenario}] {name} DIVERGED: {run.diverged}")
-        bar.set_postfix_str(f"{name}: RMS {r['rms_error'] * study.error_scale:.3g} "
-                            f"{study.error_unit}", refresh=False)
-        bar.update(1)
-
-    with bar:
-        if jobs == 1:
-            for name in which:
-                done(*_one_run(spec, name))
-        else:
-            import multiprocessing as mp
-            global _SPEC
-            _SPEC = spec       # inherited by the forked workers (the study is not picklable)
-            try:
-                with mp.get_context("fork").Pool(jobs) as pool:
-                    for name, run, wall in pool.imap(_run_worker, which):
-                        done(name, run, wall)
-            finally:
-                _SPEC = None
     diverged = [n for n in which if runs[n].diverged]
     log(f"[{scenario}] {len(which)} closed-loop runs in {time.perf_counter() - t_runs:.1f} s "
-        f"wall ({jobs} at a time)" + (f"; diverged: {', '.join(diverged)}" if diverged else ""))
+        f"wall (one batch)" + (f"; diverged: {', '.join(diverged)}" if diverged else ""))
     runs = {n: runs[n] for n in which}
     recs = {n: recs[n] for n in which}
-    lim = study.parameters["current_limit"]
+    lim = math.inf if axis0.current_limit is None else axis0.current_limit
     flags = short_runs(runs, lim)
     for name, flag in flags.items():
         recs[name].update(startup_end_s=flag["startup_end_s"], short_run=flag["short_run"])
@@ -296,13 +290,12 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
 
     if not args.no_plots:
         from ..plots import tracking
-        lim = study.parameters["current_limit"]
         shown = "backstepping-fuzzy" if "backstepping-fuzzy" in runs else next(iter(runs))
         fig = tracking.paper_figures(runs[shown],
                                      error_scale=s, error_unit=study.error_unit,
                                      current_limit=lim, settle=settle_used,
                                      position_unit=study.unit,
-                                     encoder_resolution=study.encoder_resolution,
+                                     encoder_resolution=axis0.encoder_resolution,
                                      title=f"{scenario}: backstepping (28) + (33c), fuzzy model",
                                      name=shown)
         save_figure(fig, out / "fig5-8_backstepping-fuzzy.png")
@@ -326,13 +319,15 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
         "units": {"position": study.unit, "error": study.unit, "current": "A",
                   "printed_error": study.error_unit},
         "reference": {"amplitude": amp, "omega": study.sine[1], "phase": study.sine[2],
-                      "x0": 0.0},
+                      "x0": 0.0, "entry_s": entry},
+        "plant": plant,
+        "user_controllers": {n: f for n, f in users},
         "duration_s": duration,
         "settle_s": settle_used,
         "seed": args.seed,
         "short_run": short_note,
-        "encoder_resolution": study.encoder_resolution,
-        "current_limit": study.parameters["current_limit"],
+        "encoder_resolution": axis0.encoder_resolution,
+        "current_limit": axis0.current_limit,
         "backstepping": {"k1": study.k1, "k2": study.k2, "adaptation_time": study.adaptation_time,
                          "equivalent_crossover_hz": fc_hz},
         "identification": ident["summary"],

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 from .. import plant, progress
 from ..controllers import PID, backstepping_bandwidth
+from ..controllers.base import ScaledModel
 from ..identification import chain
 from ..parameters import LINEAR_STAGE, PAPER_SINE_LINEAR, PAPER_SINE_ROTARY, ROTARY_AXIS
 from ..simulate import simulate
@@ -125,7 +126,7 @@ def settle_window(settle, duration):
 
 # ----------------------------------------------------------------------------- identification
 def identify(study: AxisStudy, seed=0, n=chain.DEFAULT_SAMPLES, delta=None, *,
-             duration=chain.DEFAULT_DURATION):
+             duration=chain.DEFAULT_DURATION, axis=None):
     """The cold identification of a study: :func:`testbed.identification.identify_friction`.
 
     The same function and defaults as the ``identification`` scenario (so the
@@ -147,6 +148,9 @@ def identify(study: AxisStudy, seed=0, n=chain.DEFAULT_SAMPLES, delta=None, *,
         (``max(1 % of the friction range, 0.75 x the robust noise scale)``).
     duration : float
         Acquisition length, s (the chain's default 25 s; shorter for tests).
+    axis : Axis or None
+        The plant to identify (e.g. with ``--plant`` overrides); None:
+        ``study.new_axis(seed)``.
 
     Returns
     -------
@@ -157,8 +161,8 @@ def identify(study: AxisStudy, seed=0, n=chain.DEFAULT_SAMPLES, delta=None, *,
         and ``summary`` (JSON-ready).
     """
     t0 = time.perf_counter()
-    r = chain.identify_friction(study.new_axis(seed), duration=duration, samples=n, seed=seed,
-                                delta=delta)
+    r = chain.identify_friction(study.new_axis(seed) if axis is None else axis,
+                                duration=duration, samples=n, seed=seed, delta=delta)
     cal, data, fit, model = r.calibration, r.data, r.fit, r.model
     P = study.parameters
     summary = {
@@ -166,13 +170,14 @@ def identify(study: AxisStudy, seed=0, n=chain.DEFAULT_SAMPLES, delta=None, *,
         "force_unit": "N" if study.kind == "linear" else "N m",
         "force_constant_calibrated": cal.phi,
         "force_constant_nominal": P["force_constant_nominal"],
-        "force_constant_true": P["force_constant"],
+        "force_constant_true": (P["force_constant"] if axis is None
+                                else float(axis.force_constant)),
         "known_force": cal.known_force,
         "acquisition_s": r.sweep.duration,
         "n_triples": len(data),
         "static_fit": {k: float(v) for k, v in fit.params().items()},
         "static_fit_rms": float(fit.rms),
-        "true_static": {k: P[k] for k in ("fc", "fs", "vs", "B", "delta")},
+        "true_static": _true_static(study, axis),
         "fuzzy_delta": float(model.delta_),
         "fuzzy_rules": int(model.rules),
         "fuzzy_rules_per_direction": list(model.rules_per_direction),
@@ -181,6 +186,18 @@ def identify(study: AxisStudy, seed=0, n=chain.DEFAULT_SAMPLES, delta=None, *,
     }
     return {"calibration": cal, "data": data, "fit": fit, "model": model, "result": r,
             "summary": summary}
+
+
+def _true_static(study, axis):
+    """The plant's true sliding-curve parameters (the reference table's unless overridden)."""
+    P = study.parameters
+    out = {k: P[k] for k in ("fc", "fs", "vs", "B", "delta")}
+    if axis is not None:
+        for law in axis.friction.laws:
+            if hasattr(law, "fs"):
+                out.update(fc=law.fc, fs=law.fs, vs=law.vs, B=law.B, delta=law.delta)
+                break
+    return out
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -201,16 +218,6 @@ def backstepping_options(study: AxisStudy, **overrides):
                regressor_scale=study.reference(), adaptation_time=study.adaptation_time)
     out.update(overrides)
     return out
-
-
-class ScaledModel:
-    """``model(v) * factor``: a friction model in other force units (N -> nominal N)."""
-
-    def __init__(self, model, factor):
-        self.model, self.factor = model, float(factor)
-
-    def __call__(self, v):
-        return self.model(v) * self.factor
 
 
 def design_pid(study: AxisStudy, B_fit, model=None, phi_calibrated=None):
