@@ -125,14 +125,7 @@ class BatchRun:
                   diverged=self.diverged[i], m_o_true=m_o, force_constant=phi,
                   parameter_names=getattr(ctrl, "parameter_names", None),
                   controller=self.controllers[i], wall_time=self.wall_time / self.n)
-        if has_xi:
-            run.D_true = m_o * run.vd_dot + run.friction / phi
-            lyap = getattr(ctrl, "lyapunov", None)
-            if callable(lyap) and has_err and m:
-                A_star = run.ideal_parameters()
-                if A_star is not None:
-                    run.lyapunov = lyap(m_o, A_star, e1=run.e1, e2=run.e2, A_hat=run.parameters)
-        return run
+        return run.complete(ctrl)
 
     def __getattr__(self, name):
         records = self.__dict__.get("records", {})

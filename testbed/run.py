@@ -192,6 +192,21 @@ class Run:
         }
         return out
 
+    def complete(self, controller) -> "Run":
+        """Add what follows from the records of an adaptive controller: ``D_true`` of
+        eq (25), ``m_o vd_dot + F / phi`` (A), and the Lyapunov function (32) with the
+        run's ideal parameters, when the controller offers ``lyapunov``.  Returns self."""
+        if self.regressor is None or self.vd_dot is None:
+            return self
+        self.D_true = self.m_o_true * self.vd_dot + self.friction / self.force_constant
+        lyap = getattr(controller, "lyapunov", None)
+        if callable(lyap) and self.e1 is not None and len(self):
+            A_star = self.ideal_parameters()
+            if A_star is not None:
+                self.lyapunov = lyap(self.m_o_true, A_star, e1=self.e1, e2=self.e2,
+                                     A_hat=self.parameters)
+        return self
+
     #: What :meth:`save_npz` keeps with ``arrays="compact"`` (all but ``t`` as float32).
     COMPACT = ("x_ref", "x_meas", "current", "command", "saturated", "parameters")
 

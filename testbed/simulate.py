@@ -219,11 +219,4 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
               m_o_true=m_o, force_constant=float(axis.force_constant),
               parameter_names=getattr(controller, "parameter_names", None),
               controller=repr(controller), wall_time=time.perf_counter() - wall0)
-    if has_xi:
-        run.D_true = m_o * run.vd_dot + run.friction / float(axis.force_constant)
-        lyap = getattr(controller, "lyapunov", None)
-        if callable(lyap) and has_err and m:
-            A_star = run.ideal_parameters()
-            if A_star is not None:
-                run.lyapunov = lyap(m_o, A_star, e1=run.e1, e2=run.e2, A_hat=run.parameters)
-    return run
+    return run.complete(controller)

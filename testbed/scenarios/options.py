@@ -9,10 +9,8 @@ current or an exact encoder) and ``--controller [NAME=]package.module:factory``
 
 from __future__ import annotations
 
-import tomllib
-from pathlib import Path
-
 from ..studies.plants import AXIS_KEYS, FRICTION_KEYS
+from ..studies.spec import read_toml
 from ..validation import real
 
 __all__ = ["add_plant_arguments", "plant_overrides", "user_controllers"]
@@ -53,13 +51,10 @@ def plant_overrides(args, kind="linear") -> dict:
     out = {}
     path = getattr(args, "plant", None)
     if path:
-        p = Path(path)
-        if not p.is_file():
-            raise SystemExit(f"--plant: no such file {path!r}")
         try:
-            table = tomllib.loads(p.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise SystemExit(f"--plant {path}: not valid TOML: {exc}") from None
+            table = read_toml(path, "--plant")
+        except (OSError, ValueError) as exc:
+            raise SystemExit(f"--plant: {exc}") from None
         table = table.get("plant", table)
         for k, v in table.items():
             out[k] = _value(k, v)

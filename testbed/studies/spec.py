@@ -49,7 +49,7 @@ from .. import parameters as P
 from .. import validation as V
 from .population import Population
 
-__all__ = ["StudySpec", "load_spec", "ControllerSpec"]
+__all__ = ["StudySpec", "load_spec", "ControllerSpec", "read_toml"]
 
 _KEYS = {"name", "axis", "plants", "seed", "duration", "settle", "plants_per_task", "baseline",
          "reference", "plant", "population", "controllers", "max_error"}
@@ -200,13 +200,17 @@ def load_spec(source) -> StudySpec:
         return source
     if isinstance(source, dict):
         return StudySpec.from_dict(source)
-    path = Path(source)
+    return StudySpec.from_dict(read_toml(source, "study spec"))
+
+
+def read_toml(path, what="file") -> dict:
+    """The table of a TOML file; FileNotFoundError / ValueError naming the file otherwise."""
+    path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"no study spec file {str(path)!r}")
+        raise FileNotFoundError(f"no {what} file {str(path)!r}")
     try:
-        d = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
-    return StudySpec.from_dict(d)
 
 
