@@ -5,16 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from . import new_figure
+from .palette import color
 
 __all__ = ["error_cdfs", "sensitivity_heatmap"]
 
 
 def _colour(name, i):
-    try:
-        from .colours import colour_of           # the shared palette, where it exists
-        return colour_of(name)
-    except ImportError:
-        return f"C{i % 10}"
+    return color(name)
 
 
 def error_cdfs(rows, controllers, *, error_scale=1e6, error_unit="um", title=""):
@@ -29,26 +26,39 @@ def error_cdfs(rows, controllers, *, error_scale=1e6, error_unit="um", title="")
     error_scale, error_unit : float, str
         Factor and unit of the printed errors (1e6, "um").
     """
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
     fig, axes = new_figure(1, 2, width=12.5, height=4.6)
+    medians = {}
     for ax, key, label in zip(axes[0], ("rms_error", "max_error"), ("RMS error", "max error")):
         for i, c in enumerate(controllers):
             rs = [r for r in rows if r["controller"] == c]
-            e = np.sort([r[key] * error_scale for r in rs
-                         if not r.get("diverged") and np.isfinite(r[key])])
-            failed = len(rs) - e.size
             if not rs:
                 continue
+            e = np.sort([r[key] * error_scale for r in rs
+                         if not r.get("diverged") and np.isfinite(r[key])])
             frac = np.arange(1, e.size + 1) / len(rs)       # failures keep the curve below 1
-            lab = f"{c} (median {np.median(e):.3g})" if e.size else f"{c} (all failed)"
-            if failed:
-                lab += f", {failed} failed"
-            ax.step(e, frac, where="post", color=_colour(c, i), lw=1.8, label=lab)
+            medians.setdefault(c, []).append(np.median(e) if e.size else np.nan)
+            medians[c].append(len(rs) - e.size)
+            ax.step(e, frac, where="post", color=_colour(c, i), lw=1.8)
         ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel(f"{label} after the settle time [{error_unit}]")
         ax.set_ylabel("fraction of plants with at most this error")
         ax.set_ylim(0.0, 1.02)
-        ax.set_title(f"{label}: lower and further left is better")
-    axes[0][1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
+        ax.set_title(f"{label} per plant (left is better)")
+    handles = []
+    for i, c in enumerate(controllers):
+        if c not in medians:
+            continue
+        rms, failed, mx, _ = medians[c]
+        lab = f"{c}\n  median RMS {rms:.3g}, max {mx:.3g} {error_unit}"
+        if failed:
+            lab += f"; {failed} failed"
+        handles.append(axes[0][1].plot([], [], color=_colour(c, i), lw=1.8, label=lab)[0])
+    axes[0][1].legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8,
+                      frameon=False)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

@@ -19,6 +19,7 @@ REGISTRY = {
     "model-accuracy": "testbed.scenarios.model_accuracy",
     "linear-paper": "testbed.scenarios.linear_paper",
     "rotary-paper": "testbed.scenarios.rotary_paper",
+    "monte-carlo": "testbed.scenarios.monte_carlo",
 }
 
 

@@ -59,12 +59,21 @@ def build_parser(module) -> argparse.ArgumentParser:
     return ap
 
 
-def _output_folder(name, out, force):
-    """The run's folder (created); refuses one holding a run unless ``force`` (then clears it)."""
+def _output_folder(name, out, force, resumable=False):
+    """The run's folder (created); refuses one holding a run unless ``force`` (then clears it).
+
+    A resumable scenario (a study) reuses a folder holding its own ``study.json``:
+    the study engine resumes it (and refuses another study's folder).
+    """
     try:
         folder = new_run_dir(name, out)
     except (FileExistsError, NotADirectoryError):
         raise SystemExit(f"--out must be a folder, got the file {out}") from None
+    if resumable and (folder / "study.json").is_file():
+        if not force:
+            return folder
+        for p in list((folder / "tasks").glob("task-*.json")) + [folder / "study.json"]:
+            p.unlink()
     found = previous_outputs(folder)
     if found and not force:
         shown = ", ".join(found[:4]) + (f" and {len(found) - 4} more" if len(found) > 4 else "")
@@ -111,7 +120,8 @@ def main_for(module, argv=None) -> dict:
         integer("--seed", args.seed, ge=0)
     except (TypeError, ValueError) as exc:
         raise SystemExit(str(exc)) from None
-    args.out = _output_folder(module.NAME, args.out, args.force)
+    args.out = _output_folder(module.NAME, args.out, args.force,
+                              getattr(module, "RESUMABLE", False))
     t0 = time.perf_counter()
     token = _TABLE.set(args.table)
     try:
