@@ -46,6 +46,21 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                          description="Run the scenario NAME; 'testbed run NAME --help' shows "
                                      "its options.")
     run.add_argument("name", nargs="?", metavar="NAME", help="scenario name (see 'testbed list')")
+    study = sub.add_parser("study", help="run (or resume) a study from a spec file",
+                           description="Run a Monte-Carlo / sweep study from a TOML spec "
+                                       "(testbed.studies.spec) on Dask; rerunning into the "
+                                       "same --out resumes it.")
+    study.add_argument("spec", metavar="SPEC.toml", help="the study spec")
+    study.add_argument("--out", default=None,
+                       help="output folder (default: a new folder under runs/)")
+    study.add_argument("--workers", type=int, default=None,
+                       help="local Dask worker processes (default: the machine's cores; 0: in "
+                            "this process)")
+    study.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="a running Dask scheduler (default DASK_SCHEDULER_ADDRESS if set)")
+    study.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    study.add_argument("--force", action="store_true",
+                       help="start the study afresh in an --out that holds it")
     return ap, run
 
 
@@ -77,6 +92,10 @@ def main(argv=None) -> int:
         ap.print_help()
         return 2
     args, rest = ap.parse_known_args(argv)
+    if args.command == "study":
+        if rest:
+            ap.error(f"unexpected arguments: {' '.join(rest)}")
+        return _study(args)
     if args.command == "list":
         if rest:
             ap.error(f"unexpected arguments: {' '.join(rest)}")
@@ -96,6 +115,34 @@ def main(argv=None) -> int:
         print(f"testbed: {exc.args[0]}", file=sys.stderr)
         return 2
     main_for(module, rest)
+    return 0
+
+
+def _study(args) -> int:
+    """``testbed study SPEC.toml``: load, run or resume, print the table."""
+    import time
+
+    from .output import new_run_dir
+    from .scenarios.common import _output_folder
+    from .scenarios.monte_carlo import print_summary
+    from .studies.engine import run_study
+    from .studies.spec import load_spec
+
+    try:
+        spec = load_spec(args.spec)
+    except (OSError, ValueError, TypeError) as exc:
+        print(f"testbed study: {exc}", file=sys.stderr)
+        return 2
+    out = _output_folder(f"study-{spec.name}", args.out, args.force, resumable=True) \
+        if args.out else new_run_dir(f"study-{spec.name}")
+    t0 = time.perf_counter()
+    summary = run_study(spec, out, workers=args.workers, scheduler=args.scheduler,
+                        plots=not args.no_plots)
+    print(f"\n{spec.name}: {summary['plants']} plants, {spec.duration:g} s each, metrics after "
+          f"{spec.settle:g} s")
+    print_summary(summary)
+    print(f"\nwrote {out}/results.csv and summary.json ({time.perf_counter() - t0:.1f} s wall)",
+          file=sys.stderr)
     return 0
 
 
