@@ -458,3 +458,25 @@ def test_one_direction_only():
     assert m.rules_per_direction[0] == 0 and m.rules_per_direction[1] >= 1
     assert m(-0.5) == 0.0 and np.all(m.zeta(-0.5) == 0.0)
     assert abs(m(0.5) - float(stribeck(0.5))) < 0.05      # 0.05 N: 5x the noise floor, 300 samples
+
+
+def test_velocity_model_folds_the_position_part_into_the_offsets():
+    """F(v, x) = F_v(v) + F_x(x): the velocity-only copy is F_v(v) + mean F_x over the
+    position rules' data range (the mean of the position rule set's output, computed
+    here on the same 401 points by the scalar path)."""
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-0.4, 0.4, 600)
+    v = rng.choice([-0.1, -0.05, 0.05, 0.1], 600)
+    f = np.sign(v) * (2 + np.exp(-(v / 0.01) ** 2)) + 4 * v + 1.5 * np.sin(2 * np.pi * x / 0.1)
+    m = build_fuzzy_model(FrictionData(x, v, f))
+    assert m.inputs == ("position", "velocity")
+    vm = m.velocity_model()
+    assert vm.inputs == ("velocity",) and vm.position_rules_ == 0
+    pos = [b for b in m.blocks_ if b.input == "position"][0]
+    grid = np.linspace(pos.lo, pos.hi, 401)
+    mean_fx = np.mean([m.predict(0.0, float(g)) for g in grid])   # at v = 0: F_x alone
+    for u in (-0.08, 0.03, 0.1):
+        fv = m.predict(u, 0.0) - m.predict(0.0, 0.0)               # F_v(u) = F(u, 0) - F_x(0)
+        assert vm(u) == pytest.approx(fv + mean_fx, rel=1e-12, abs=1e-12)
+    v_only = build_fuzzy_model(FrictionData(np.zeros(200), v[:200], f[:200]))
+    assert v_only.velocity_model() is v_only

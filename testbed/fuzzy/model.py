@@ -10,6 +10,8 @@ files, the ``.fis`` export and the figure come from :class:`.modelio.ModelIO`.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from ..validation import choice, integer, nonnegative, positive, real
@@ -243,6 +245,33 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         self.units_ = data.units
         self._install(fitted.blocks, fitted.inputs)
         return self
+
+    def velocity_model(self):
+        """The model as a function of velocity alone, for controllers that evaluate F(v).
+
+        A model that judged position relevant adds a position rule set,
+        ``F(v, x) = F_v(v) + F_x(x)``; the copy returned keeps ``F_v`` with the
+        mean of ``F_x`` over its data range (401 points) added to every
+        velocity rule's offset (so the weighted mean shifts by it exactly).  A
+        velocity-only model is returned as it is.
+
+        Returns
+        -------
+        FuzzyFrictionModel
+        """
+        self._check_fitted()
+        if "position" not in self.inputs_:
+            return self
+        pos = [b for b in self.blocks_ if b.input == "position"]
+        table = scalar_table(pos[0])
+        grid = np.linspace(pos[0].lo, pos[0].hi, 401)
+        mean = float(np.mean([scalar_output(table, float(x)) for x in grid]))
+        blocks = [b.copy() for b in self.blocks_ if b.input == "velocity"]
+        for b in blocks:
+            b.p0 = b.p0 + mean
+        out = copy.copy(self)
+        out._install(blocks, ("velocity",))
+        return out
 
     # ------------------------------------------------------------------ fitted state
     def _install(self, blocks, inputs):

@@ -111,7 +111,7 @@ def study_context(study: AxisStudy, ident=None, *, reference=None, current_limit
     limit = P["current_limit"] if current_limit == "plant" else current_limit
     extra = {}
     if ident is not None:
-        extra = dict(friction_model=ident["model"], static_fit=ident["fit"],
+        extra = dict(friction_model=ident["model"].velocity_model(), static_fit=ident["fit"],
                      force_constant_calibrated=float(ident["calibration"].phi))
     return ControllerContext.nominal(study.kind, study.reference() if reference is None
                                      else reference, current_limit=limit, k1=study.k1,

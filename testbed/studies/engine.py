@@ -162,7 +162,7 @@ def _run_dask(todo, plan, spec_dict, task_fn, save, workers, scheduler, retries,
     else:
         n = workers or os.cpu_count() or 1
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=":0", silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
         futures = {client.submit(task_fn, spec_dict, plan[i], key=f"testbed-{fp}-task-{i}",

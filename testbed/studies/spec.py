@@ -175,8 +175,17 @@ class StudySpec:
         return spec
 
 
+def _builtin_or_factory(name, factory, i):
+    from .controllers import BUILTINS
+    if factory is None and name not in BUILTINS:
+        raise ValueError(f"controllers[{i}]: unknown controller {name!r}: built-ins are "
+                         f"{sorted(BUILTINS)}; a controller of your own needs "
+                         f"factory = 'package.module:function'")
+
+
 def _controller(c, i):
     if isinstance(c, str):
+        _builtin_or_factory(c, None, i)
         return ControllerSpec(c)
     if not isinstance(c, dict) or "name" not in c:
         raise TypeError(f"controllers[{i}] must be a name or a table with 'name' (and "
@@ -185,6 +194,7 @@ def _controller(c, i):
     if unknown:
         raise ValueError(f"controllers[{i}]: unknown keys {sorted(unknown)}")
     factory = c.get("factory")
+    _builtin_or_factory(str(c["name"]), factory, i)
     if factory is not None and (not isinstance(factory, str) or factory.count(":") != 1):
         raise ValueError(f"controllers[{i}].factory must be 'package.module:function', "
                          f"got {factory!r}")

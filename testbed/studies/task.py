@@ -68,7 +68,8 @@ def run_task(spec_dict: dict, plants: list) -> list:
         a = axis(j)
         r = ident[j]
         ctx = ControllerContext.nominal(spec.axis, reference, current_limit=a.current_limit,
-                                        friction_model=r.model, static_fit=r.fit,
+                                        friction_model=r.model.velocity_model(),
+                                        static_fit=r.fit,
                                         force_constant_calibrated=float(r.calibration.phi))
         for c in spec.controllers:
             try:
