@@ -2,6 +2,7 @@
 
     python benchmarks/readme_tables.py                 # runs both scenarios (~40 s on 2 cores)
     python benchmarks/readme_tables.py DIR [DIR ...]   # reads DIR/summary.json instead
+                                                       # (monte-carlo folders too)
 
 With no DIR, each scenario runs with its defaults (40 s, metrics after 10 s,
 seed 0) into a temporary folder (``--out BASE``: into ``BASE/linear-paper``
@@ -29,6 +30,7 @@ from testbed.scenarios.paper import DEFAULT_DURATION, DEFAULT_SETTLE, format_par
 from testbed.scenarios.shared import settle_window
 
 SCENARIOS = ("linear-paper", "rotary-paper")
+STUDIES = ("monte-carlo",)
 HEADERS = ("run", "RMS error", "max error", "RMS current", "final parameters (ideal A*)")
 ALIGN = ("left", "right", "right", "right", "left")
 #: the paper's configuration: its errors in bold, as in the README
@@ -86,6 +88,20 @@ def headline_table(summary: dict) -> str:
     return "\n".join(text)
 
 
+def study_table(summary: dict) -> str:
+    """The README's table of a ``testbed run monte-carlo`` summary, in markdown."""
+    from testbed.scenarios.monte_carlo import hurts_most, summary_rows
+
+    rows, headers = summary_rows(summary)
+    rows = [(r[0], *(f"{v:.3g}" for v in r[1:7]), *r[7:]) for r in rows]
+    align = ("left",) + ("right",) * 7 + ("left", "right")
+    hurt = "; ".join(f"`{c}`: {p} ({r:+.2f})" for c, (p, r) in hurts_most(summary).items())
+    return "\n".join([f"`testbed run monte-carlo` ({summary['plants']} plants, "
+                      f"{summary['duration_s']:g} s, metrics after {summary['settle_s']:g} s):",
+                      "", format_table(rows, headers, table="markdown", align=align), "",
+                      f"Parameter most rank-correlated with each controller's RMS error: {hurt}."])
+
+
 def _run(name: str, out: Path) -> Path:
     """Run the scenario ``name`` with its defaults into ``out``; its own output to stderr."""
     with contextlib.redirect_stdout(sys.stderr):
@@ -113,9 +129,12 @@ def main(argv=None) -> int:
             if not path.is_file():
                 ap.error(f"DIR must hold a summary.json; {d} does not")
             summary = json.loads(path.read_text())
+            if summary.get("scenario") in STUDIES:
+                tables.append(study_table(summary))
+                continue
             if summary.get("scenario") not in SCENARIOS:
-                ap.error(f"DIR must be a linear-paper or rotary-paper run; {d} holds "
-                         f"{summary.get('scenario')!r}")
+                ap.error(f"DIR must be a linear-paper, rotary-paper or monte-carlo run; {d} "
+                         f"holds {summary.get('scenario')!r}")
             tables.append(headline_table(summary))
     print("\n\n".join(tables))
     return 0

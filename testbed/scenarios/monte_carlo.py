@@ -91,8 +91,8 @@ def spec_for(args) -> StudySpec:
         "population": POPULATION, "controllers": list(CONTROLLERS)})
 
 
-def print_summary(summary, table="plain"):
-    """The per-controller table of a study's summary (um, ratios to the baseline)."""
+def summary_rows(summary, scale=1e6):
+    """``(rows, headers)`` of a study's per-controller table (errors in um by default)."""
     stats, paired = summary["statistics"], summary["paired_vs_baseline"]
     rows = []
     for c in summary["controllers"]:
@@ -102,19 +102,33 @@ def print_summary(summary, table="plain"):
                  "-" if not pr or pr["median_ratio"] is None else
                  f"{pr['median_ratio']:.2f} [{pr['ratio_ci95'][0]:.2f}, {pr['ratio_ci95'][1]:.2f}]")
         win = "" if not pr or pr["win_rate"] is None else f"{100 * pr['win_rate']:.0f} %"
-        rows.append((c, *(1e6 * d.get(k, float("nan")) for d in (rms, mx)
+        rows.append((c, *(scale * d.get(k, float("nan")) for d in (rms, mx)
                           for k in ("median", "p90", "worst")),
                      st["failures"], ratio, win))
-    print_table(rows, ["controller", "RMS med [um]", "RMS p90", "RMS worst", "max med [um]",
-                       "max p90", "max worst", "failed",
-                       f"RMS / {summary['baseline']} (95 % CI)", "wins"], floatfmt=".3g")
-    sens = summary["sensitivity_spearman"]
-    print("\nwhich parameter hurts each controller most (Spearman rho of RMS error):")
-    for c in summary["controllers"]:
-        vals = [(p, r) for p, r in sens[c].items() if r is not None]
+    headers = ["controller", "RMS median [um]", "RMS p90", "RMS worst", "max median [um]",
+               "max p90", "max worst", "failed", f"RMS / {summary['baseline']} (95 % CI)",
+               "wins"]
+    return rows, headers
+
+
+def hurts_most(summary) -> dict:
+    """``{controller: (parameter, rho)}``: the sampled parameter most rank-correlated with
+    each controller's RMS error."""
+    out = {}
+    for c, sens in summary["sensitivity_spearman"].items():
+        vals = [(p, r) for p, r in sens.items() if r is not None]
         if vals:
-            p, r = max(vals, key=lambda pr: abs(pr[1]))
-            print(f"  {c}: {p} ({r:+.2f})")
+            out[c] = max(vals, key=lambda pr: abs(pr[1]))
+    return out
+
+
+def print_summary(summary):
+    """Print the per-controller table of a study's summary and what hurts each most."""
+    rows, headers = summary_rows(summary)
+    print_table(rows, headers, floatfmt=".3g")
+    print("\nwhich parameter hurts each controller most (Spearman rho of RMS error):")
+    for c, (p, r) in hurts_most(summary).items():
+        print(f"  {c}: {p} ({r:+.2f})")
 
 
 def run(args) -> dict:
