@@ -192,22 +192,36 @@ class AxisBatch:
         self.reset()
 
     # ---------------------------------------------------------------- model
+    #: Axes attached to one intermediate spec before it joins the batch's: MjSpec.attach
+    #: slows as the parent grows, so attaching one by one is quadratic in the axes.
+    _GROUP = 32
+
     def _build(self, axes):
-        parent = mujoco.MjSpec()
         specs = [build_spec(a._xml, a.configuration) for a in axes]
         opt = specs[0].option
-        parent.option.timestep = opt.timestep
-        parent.option.integrator = opt.integrator
-        parent.option.disableflags = opt.disableflags
-        parent.option.gravity = opt.gravity
+
+        def empty():
+            spec = mujoco.MjSpec()
+            spec.option.timestep = opt.timestep
+            spec.option.integrator = opt.integrator
+            spec.option.disableflags = opt.disableflags
+            spec.option.gravity = opt.gravity
+            return spec
+
+        parent = empty()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)       # option "conflicts"
-            for i, child in enumerate(specs):
-                for g in list(child.geoms):                    # visual only: dropped
-                    child.delete(g)
-                for light in list(child.lights):
-                    child.delete(light)
-                parent.attach(child, prefix=f"axis{i}_", frame=parent.worldbody.add_frame())
+            for g0 in range(0, len(specs), self._GROUP):
+                group = empty()
+                for i in range(g0, min(g0 + self._GROUP, len(specs))):
+                    child = specs[i]
+                    for g in list(child.geoms):                # visual only: dropped
+                        child.delete(g)
+                    for light in list(child.lights):
+                        child.delete(light)
+                    group.attach(child, prefix=f"axis{i}_", frame=group.worldbody.add_frame())
+                parent.attach(group, prefix=f"g{g0 // self._GROUP}_",
+                              frame=parent.worldbody.add_frame())
         model = parent.compile()
         check_integrator(model)
         if model.nq != len(axes) or model.nv != len(axes) or model.nu != len(axes):
