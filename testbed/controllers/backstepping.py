@@ -28,7 +28,7 @@ from numba.extending import register_jitable
 
 from ..least_squares import least_squares
 from ..validation import choice, nonnegative, positive, vector
-from .base import Controller, model_function
+from .base import Controller, model_function, velocity_only
 
 __all__ = ["AdaptiveBackstepping", "backstepping_bandwidth"]
 
@@ -158,6 +158,7 @@ class AdaptiveBackstepping(Controller):
         self.regressor_kind = choice("regressor", regressor, _REGRESSORS)
         self.delta = nonnegative("delta", delta)
         self.adaptation_time = positive("adaptation_time", adaptation_time, "s")
+        friction_model = velocity_only(friction_model)
         self.friction_model = friction_model
         self._F = model_function(friction_model, "friction_model")
 

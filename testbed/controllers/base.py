@@ -17,7 +17,7 @@ import numpy as np
 
 from ..validation import positive
 
-__all__ = ["Controller", "model_function", "ScaledModel"]
+__all__ = ["Controller", "model_function", "ScaledModel", "velocity_only"]
 
 
 def _scalar(y):
@@ -49,6 +49,20 @@ class ScaledModel:
 
     def __repr__(self):
         return f"ScaledModel({self.model!r}, factor={self.factor!r})"
+
+
+def velocity_only(model):
+    """``model`` as a function of velocity alone: a fuzzy model that uses position
+    becomes its :meth:`~testbed.FuzzyFrictionModel.velocity_model` (also inside a
+    :class:`ScaledModel`); anything else is returned as it is.  The controllers
+    evaluate their friction model at one velocity per period."""
+    if isinstance(model, ScaledModel):
+        inner = velocity_only(model.model)
+        return model if inner is model.model else ScaledModel(inner, model.factor)
+    vm = getattr(model, "velocity_model", None)
+    if callable(vm) and "position" in getattr(model, "inputs", ()):
+        return vm()
+    return model
 
 
 def model_function(model, name="friction_model"):

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..validation import choice, nonnegative, positive, real
-from .base import Controller, model_function
+from .base import Controller, model_function, velocity_only
 from .loop import loop_margins, loop_response
 
 __all__ = ["PID", "loop_margins", "loop_response"]
@@ -128,6 +128,7 @@ class PID(Controller):
         self.anti_windup = anti_windup
         self.method = method
         self.output_limit = self.current_limit
+        feedforward = velocity_only(feedforward)
         self.feedforward = feedforward
         self.feedforward_velocity = feedforward_velocity
         self._ff = model_function(feedforward, "feedforward")
