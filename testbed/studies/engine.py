@@ -100,6 +100,13 @@ def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=No
         :func:`testbed.studies.task.run_task`.
     report, plots : bool
         Write results.csv/summary.json (and the figures).
+
+    Notes
+    -----
+    The local cluster starts its workers as new processes (spawn): call
+    ``run_study`` from a script under ``if __name__ == "__main__":``, as any
+    multiprocessing program must (``testbed study`` and ``testbed run
+    monte-carlo`` do).
     """
     spec = load_spec(spec)
     out = Path(out)
