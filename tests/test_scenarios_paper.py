@@ -168,7 +168,7 @@ def test_readme_tables_print_the_readme_headline_columns(linear_out):
     assert "| **" in text and text.endswith("parameter ratios not meaningful.")
     # the README's headline table has the same columns
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    first = next(ln for ln in readme.splitlines() if ln.startswith("| run |"))
+    first = next(ln for ln in readme.splitlines() if ln.startswith("| run "))
     assert [c.strip() for c in first.strip("|").split("|")] == list(rt.HEADERS)
     assert "python benchmarks/readme_tables.py" in readme
     assert rt.main([str(linear_out)]) == 0
