@@ -38,7 +38,7 @@ __all__ = ["real", "positive", "nonnegative", "integer", "seed", "choice", "vect
 
 
 def _show(value) -> str:
-    """The value as the user wrote it: its repr, with the type for non-numbers."""
+    """The value as the user wrote it: its repr (cut at 80 characters), with the type for non-numbers."""
     text = repr(value)
     if len(text) > 80:
         text = text[:77] + "..."
@@ -48,7 +48,15 @@ def _show(value) -> str:
 
 
 def is_number(value) -> bool:
-    """Whether ``value`` is a real number: int, float, numpy scalar or 0-d array; not bool/str."""
+    """Whether ``value`` is a real number: int, float, numpy scalar or 0-d array; not bool/str.
+
+    Examples
+    --------
+    >>> is_number(2), is_number(np.float32(2.5)), is_number(np.array(1.0))
+    (True, True, True)
+    >>> is_number(True), is_number("2"), is_number(np.array([1.0]))
+    (False, False, False)
+    """
     if isinstance(value, (bool, np.bool_)):
         return False
     if isinstance(value, np.ndarray):
@@ -129,22 +137,100 @@ def real(name: str, value, *, gt=None, ge=None, lt=None, le=None, unit: str = ""
 
 
 def positive(name: str, value, unit: str = "", *, allow_none: bool = False):
-    """``real(name, value, gt=0)``: finite and > 0."""
+    """A finite number > 0, as a float: ``real(name, value, gt=0, unit=unit)``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter as the user wrote it.
+    value : object
+        What the user gave.
+    unit : str, optional
+        Unit shown in the message.
+    allow_none : bool, optional
+        Accept ``None`` (returned as is).
+
+    Returns
+    -------
+    float or None
+
+    Raises
+    ------
+    TypeError
+        Not a real number.
+    ValueError
+        Not finite, or <= 0.
+
+    Examples
+    --------
+    >>> positive("timestep", 1e-4, "s")
+    0.0001
+    >>> positive("timestep", 0, "s")
+    Traceback (most recent call last):
+    ...
+    ValueError: timestep must be > 0 s, got 0
+    """
     return real(name, value, gt=0.0, unit=unit, allow_none=allow_none)
 
 
 def nonnegative(name: str, value, unit: str = "", *, allow_none: bool = False):
-    """``real(name, value, ge=0)``: finite and >= 0."""
+    """A finite number >= 0, as a float: ``real(name, value, ge=0, unit=unit)``.
+
+    Parameters are those of :func:`positive`.
+
+    Examples
+    --------
+    >>> nonnegative("settle", 0, "s")
+    0.0
+    >>> nonnegative("settle", float("nan"), "s")
+    Traceback (most recent call last):
+    ...
+    ValueError: settle must be finite and >= 0 s, got nan
+    """
     return real(name, value, ge=0.0, unit=unit, allow_none=allow_none)
 
 
 def integer(name: str, value, *, ge=None, le=None, allow_none: bool = False):
     """Return ``value`` as an int (a Python or numpy integer, not a bool or a float).
 
+    A float is refused even when it is whole (``3.0``): a count or an index
+    written as a float is usually a slip, and silently truncating ``2.7``
+    would hide one.
+
+    Parameters
+    ----------
+    name : str
+        The parameter as the user wrote it.
+    value : object
+        What the user gave: an ``int``, a numpy integer or a 0-d integer array.
+    ge, le : int, optional
+        Inclusive bounds.
+    allow_none : bool, optional
+        Accept ``None`` (returned as is).
+
+    Returns
+    -------
+    int or None
+
     Raises
     ------
-    TypeError, ValueError
-        Naming ``name``, the allowed range and the value.
+    TypeError
+        Not an integer (a float, a bool, a string, ...).
+    ValueError
+        Outside ``[ge, le]``.
+
+    Examples
+    --------
+    >>> integer("n", 300, ge=1)
+    300
+    >>> integer("n", 3.0, ge=1)
+    Traceback (most recent call last):
+    ...
+    TypeError: n must be an integer >= 1, got 3.0
+    >>> integer("n", 0, ge=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: n must be an integer >= 1, got 0
     """
     if value is None and allow_none:
         return None
@@ -162,12 +248,44 @@ def integer(name: str, value, *, ge=None, le=None, allow_none: bool = False):
 
 
 def seed(name: str, value):
-    """A random seed: an integer >= 0, or None (fresh entropy)."""
+    """A random seed: an integer >= 0, or None (fresh entropy from the OS).
+
+    The one check for every ``seed`` parameter, so that numpy's own message
+    for a bad seed never reaches the user.
+
+    Examples
+    --------
+    >>> seed("seed", 7), seed("seed", None)
+    (7, None)
+    >>> seed("seed", "a")
+    Traceback (most recent call last):
+    ...
+    TypeError: seed must be an integer >= 0 or None, got 'a' (str)
+    """
     return integer(name, value, ge=0, allow_none=True)
 
 
 def choice(name: str, value, options):
-    """``value`` if it is one of ``options``; ValueError listing them otherwise."""
+    """``value`` if it is one of ``options``; ValueError listing them otherwise.
+
+    Parameters
+    ----------
+    name : str
+        The parameter as the user wrote it.
+    value : object
+        What the user gave (an unhashable value is refused, not an error).
+    options : collection
+        The allowed values, listed in the message in their order.
+
+    Examples
+    --------
+    >>> choice("lane", "python", ("auto", "compiled", "python"))
+    'python'
+    >>> choice("lane", "fast", ("auto", "compiled", "python"))
+    Traceback (most recent call last):
+    ...
+    ValueError: lane must be one of 'auto', 'compiled', 'python', got 'fast' (str)
+    """
     try:
         ok = value in options
     except TypeError:          # unhashable value against a set
@@ -184,12 +302,44 @@ def vector(name: str, value, *, size=None, min_size: int = 0, unit: str = "",
 
     Parameters
     ----------
+    name : str
+        The parameter as the user wrote it.
+    value : array_like
+        A sequence of real numbers (strings, bools-as-objects and nested
+        ragged lists are refused).
     size : int, optional
         Required length.
     min_size : int, optional
         Minimum length.
+    unit : str, optional
+        Unit shown in the message.
     finite : bool, optional
         Refuse NaN and infinities, naming the first bad index.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new float64 array of shape ``(n,)``; the caller may keep it.
+
+    Raises
+    ------
+    TypeError
+        Not a sequence of real numbers.
+    ValueError
+        Not 1-D, the wrong length, or a non-finite entry.
+
+    Examples
+    --------
+    >>> vector("amplitudes", [0.02, 0.01], unit="N")
+    array([0.02, 0.01])
+    >>> vector("amplitudes", "abc", unit="N")
+    Traceback (most recent call last):
+    ...
+    TypeError: amplitudes must be a sequence of real numbers in N, got 'abc' (str)
+    >>> vector("speeds", [0.1, float("inf")])
+    Traceback (most recent call last):
+    ...
+    ValueError: speeds must be finite; speeds[1] = inf (1 non-finite value(s))
     """
     what = f"{name} must be a sequence of real numbers{' in ' + unit if unit else ''}"
     if isinstance(value, (str, bytes)):
