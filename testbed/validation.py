@@ -139,27 +139,9 @@ def real(name: str, value, *, gt=None, ge=None, lt=None, le=None, unit: str = ""
 def positive(name: str, value, unit: str = "", *, allow_none: bool = False):
     """A finite number > 0, as a float: ``real(name, value, gt=0, unit=unit)``.
 
-    Parameters
-    ----------
-    name : str
-        The parameter as the user wrote it.
-    value : object
-        What the user gave.
-    unit : str, optional
-        Unit shown in the message.
-    allow_none : bool, optional
-        Accept ``None`` (returned as is).
-
-    Returns
-    -------
-    float or None
-
-    Raises
-    ------
-    TypeError
-        Not a real number.
-    ValueError
-        Not finite, or <= 0.
+    ``name``, ``value``, ``unit`` and ``allow_none`` are those of
+    :func:`real`; TypeError for a non-number, ValueError for a non-finite
+    number or one <= 0.
 
     Examples
     --------
