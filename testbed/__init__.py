@@ -6,6 +6,7 @@ See README.md for the set-up and the scenarios.
 from .parameters import LINEAR_STAGE, ROTARY_AXIS, LUGRE_CANONICAL
 from .friction import CoulombViscous, Stribeck, LuGre, Ripple, FrictionLaw, FrictionSum
 from .plant import Axis, LinearStage, RotaryAxis, Sample, AxisBatch, BatchSample
+from .plant.faults import DivergenceError
 from .trajectories import Reference, Sine, Constant, PointToPoint, EntryFromRest
 from .controllers import Controller, AdaptiveBackstepping, PID
 from .simulate import simulate, Run
@@ -25,7 +26,7 @@ __all__ = [
     # friction laws
     "CoulombViscous", "Stribeck", "LuGre", "Ripple", "FrictionLaw", "FrictionSum",
     # plants
-    "Axis", "LinearStage", "RotaryAxis", "Sample", "AxisBatch", "BatchSample",
+    "Axis", "LinearStage", "RotaryAxis", "Sample", "AxisBatch", "BatchSample", "DivergenceError",
     # references
     "Reference", "Sine", "Constant", "PointToPoint", "EntryFromRest",
     # controllers and the closed loop

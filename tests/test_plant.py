@@ -536,3 +536,94 @@ def test_lugre_without_coulomb_level_slides_at_speed(delta, lane):
     n = 20 * axis.steps_per_period
     expected = 0.5 * (2.5 / (2.5 + 1e-4 * 4.0)) ** n
     assert axis.v == pytest.approx(expected, abs=1e-12)
+
+
+# ---------------------------------------------------------------- faults (issue 11)
+
+def _sane():
+    return tb.LuGre(2e6, 1000.0, 2.0, 3.0, 0.01, 4.0)
+
+
+def _steps(axis, n, current=0.3):
+    return [tuple(axis.step(current)) + (axis.x, axis.v) for _ in range(n)]
+
+
+def test_mujoco_guard_reset_is_a_divergence_error(lane):
+    """A bristle damping of 1e30 N s/m at 1e-8 m/s (pre-sliding, dz/dt ~ v) makes the
+    friction ~1e22 N, the acceleration ~4e21 m/s^2:
+    MuJoCo's instability guard resets the data (before: silently, the step
+    reported success from x = 0).  The step raises DivergenceError naming the
+    warning and the period, the axis refuses to step, and after restore() it
+    continues exactly as an axis that never diverged."""
+    axis = tb.LinearStage(friction=_sane(), lane=lane)
+    fresh = tb.LinearStage(friction=_sane(), lane=lane)
+    axis.reset(v=1e-8)
+    fresh.reset(v=1e-8)
+    snap = axis.snapshot()
+    axis.set_friction(tb.LuGre(2e6, 1e30, 2.0, 3.0, 0.01, 4.0))
+    with pytest.raises(tb.DivergenceError, match=r"instability guard .*mjWARN_BADQACC.* from "
+                                                 r"t = 0 s to 0.001 s") as info:
+        axis.step(0.0)
+    assert info.value.warning == "mjWARN_BADQACC" and info.value.time == 0.0
+    assert isinstance(info.value, RuntimeError)
+    with pytest.raises(RuntimeError, match="restore"):
+        axis.step(0.0)
+    axis.set_friction(_sane())
+    axis.restore(snap)
+    assert _steps(axis, 20) == _steps(fresh, 20)
+
+
+def test_load_returning_nan_at_t0_names_the_function():
+    """Before: "cannot convert float NaN to integer" from the encoder, axis usable.
+    Now a DivergenceError naming the load function, the value and the time; the
+    axis is blocked and restores to the trajectory of a healthy load."""
+    bad = [True]
+
+    def my_load(t, x, v):
+        return math.nan if bad[0] else 0.5
+
+    axis = tb.LinearStage(load=my_load)
+    snap = axis.snapshot()
+    with pytest.raises(tb.DivergenceError, match=r"load function .*my_load\(t, x, v\) returned "
+                                                 r"nan at t = 0 s"):
+        axis.step(0.2)
+    with pytest.raises(RuntimeError, match=r"restore\(snapshot\) or reset\(\)"):
+        axis.step(0.2)
+    bad[0] = False
+    axis.restore(snap)
+    assert _steps(axis, 10) == _steps(tb.LinearStage(load=lambda t, x, v: 0.5), 10)
+
+
+def test_load_returning_a_string_is_a_type_error():
+    axis = tb.LinearStage(load=lambda t, x, v: "1.0")
+    with pytest.raises(TypeError, match=r"load function .*<lambda>\(t, x, v\) must return a real "
+                                        r"number in N \(N m\), got '1.0' \(str\) at t = 0 s"):
+        axis.step(0.0)
+
+
+def test_unlimited_current_below_the_cap_is_integrated():
+    """1e8 A on a frictionless 2.5 kg stage at 12 N/A: a = 4.8e8 m/s^2, below the
+    1e9 m/s^2 cap.  MuJoCo's Euler is semi-implicit (v first, then x with the
+    new v), so after n = 10 steps of h = 1e-4 s x = a h^2 n (n + 1) / 2 = 264 m."""
+    axis = tb.LinearStage(current_limit=None, stroke=None, encoder_resolution=None,
+                          friction=tb.CoulombViscous(0.0, 0.0))
+    s = axis.step(1e8)
+    assert s.current == 1e8 and not s.saturated
+    assert axis.x == pytest.approx(4.8e8 * 1e-8 * 55, rel=1e-12)
+    assert axis.v == pytest.approx(4.8e8 * 1e-3, rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", [7, None])
+def test_reset_restarts_the_noise_sequence(seed):
+    """reset() re-seeds the noise generator (seed None: from the entropy drawn
+    at construction): a reset and the same inputs give the same arrays."""
+    axis = tb.LinearStage(noise=2e-6, seed=seed)
+    first = _steps(axis, 30)
+    axis.reset()
+    assert _steps(axis, 30) == first
+    assert len({s[1] for s in first}) > 1                 # the noise acts
+
+
+def test_restore_refuses_a_snapshot_of_another_kind():
+    with pytest.raises(TypeError, match=r"\(a rotary axis\), got Snapshot of a linear axis"):
+        tb.RotaryAxis().restore(tb.LinearStage().snapshot())

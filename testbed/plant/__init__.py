@@ -9,7 +9,8 @@ stepping), :mod:`.drive` (sample, encoder, velocity estimate), :mod:`.axis`
 from .axis import Axis, LinearStage, RotaryAxis, Snapshot
 from .batch import AxisBatch, BatchSample, BatchSnapshot
 from .drive import Sample
+from .faults import DivergenceError
 from .model import mjcf_path
 
 __all__ = ["Axis", "LinearStage", "RotaryAxis", "Sample", "Snapshot", "AxisBatch", "BatchSample",
-           "BatchSnapshot", "mjcf_path"]
+           "BatchSnapshot", "DivergenceError", "mjcf_path"]

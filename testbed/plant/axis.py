@@ -31,7 +31,6 @@ Sample(t=0.0, x=0.0, v=0.0, current=0.0, saturated=False)
 
 from __future__ import annotations
 
-import math
 from typing import Callable, NamedTuple
 
 import mujoco
@@ -41,14 +40,18 @@ from .. import parameters as P
 from .. import validation as V
 from ..friction import FrictionLaw, LuGre, Ripple
 from ..friction.kernel import bristle_deflections, pack
-from .config import AxisConfig, resolve
+from .config import MAX_ACCELERATION, MAX_STATE, AxisConfig, resolve
 from .drive import Encoder, Sample, lowpass_gain
+from .faults import DivergenceError, WarningWatch
 from .lanes import FRICTION, LOAD, VELOCITY, make_lane
 from .model import SUPPORTED_INTEGRATORS, build_model, check_integrator, mjcf_path
 
 _new_sample = tuple.__new__     # builds a Sample without NamedTuple.__new__'s overhead
 
-__all__ = ["Sample", "Snapshot", "Axis", "LinearStage", "RotaryAxis", "mjcf_path"]
+__all__ = ["Sample", "Snapshot", "Axis", "LinearStage", "RotaryAxis", "mjcf_path",
+           "DivergenceError"]
+
+_float64 = np.float64
 
 
 class Snapshot(NamedTuple):
@@ -85,21 +88,27 @@ class Axis:
     force_constant_nominal, mass_nominal : float, optional
         What the controller and identification are told (nameplate values).
     current_limit : float or None, optional
-        Current limit, A (> 0); ``None``: unlimited.
+        Current limit, A (> 0, and ``force_constant * current_limit / mass``
+        at most 1e9 m/s^2, :data:`~testbed.plant.config.MAX_ACCELERATION`);
+        ``None``: unlimited (then :meth:`step` refuses a current beyond that
+        acceleration).
     friction : FrictionLaw or None, optional
         The friction law (``None``: the reference LuGre + ripple).  For a
         frictionless axis pass ``CoulombViscous(0.0, 0.0)``.
     load : callable, float or None, optional
         External force F_ext of eq (1), N: a function ``load(t, x, v)``
-        evaluated at every physics step with the true state, or a constant
-        (it opposes positive motion when positive, like friction).
+        evaluated at every physics step with the true state (it must return
+        a finite real number; anything else stops the step with an error
+        naming the function, the value and the time), or a constant with
+        ``|load| / mass`` at most 1e9 m/s^2 (it opposes positive motion when
+        positive, like friction).
     timestep : float, optional
         Physics step h, s, in [1e-7, 0.1].
     control_period : float, optional
         Control period T, s: a whole multiple of ``timestep``, at most
         10 000 physics steps.
     encoder_resolution : float or None, optional
-        Encoder count, m (rad); ``None``: exact position.
+        Encoder count, m (rad), >= 1e-15; ``None``: exact position.
     velocity_filter : float or None, optional
         Cut-off frequency of a first-order low-pass on the backward-difference
         velocity estimate, Hz, below the Nyquist frequency 1/(2T); ``None``:
@@ -108,8 +117,10 @@ class Axis:
         Standard deviation of Gaussian position-measurement noise added
         before quantisation, m (rad); ``None`` or 0: none.
     seed : int or None, optional
-        Seed of the noise generator; the same seed gives the same arrays, and
-        :meth:`reset` starts the sequence again.
+        Seed of the noise generator (an integer >= 0, or None for fresh
+        entropy); the same seed gives the same arrays, and :meth:`reset`
+        starts the sequence again.  ``axis.replace(seed=...)`` gives an axis
+        with another seed.
     stroke : float or None, optional
         Travel limit: end stops at ``+-stroke`` m (rad); ``None`` removes them.
     integrator : {"Euler", "implicit", "implicitfast"}, optional
@@ -138,6 +149,7 @@ class Axis:
         self._opt = self.model.opt      # a live view; cached, its lookup costs ~1.5 us
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
         self._state_size = mujoco.mj_stateSize(self.model, self._state_spec)
+        self._watch = WarningWatch(self.data)
         self._encoder = Encoder(cfg.encoder_resolution, cfg.noise, cfg.seed)
         self._closed = False
         self._blocked = None      # why step() refuses: None, or a message
@@ -186,6 +198,12 @@ class Axis:
         >>> loaded = tb.LinearStage().replace(load=lambda t, x, v: 1.0)
         """
         cfg = self.config()
+        for alias, name in getattr(self, "_ALIASES", {}).items():
+            if alias in changes:          # RotaryAxis(inertia=...): the alias replaces mass
+                if name in changes:
+                    raise TypeError(f"give either {alias} or {name}, not both")
+                cfg.pop(name)
+                cfg[alias] = changes.pop(alias)
         unknown = set(changes) - set(cfg)
         if unknown:
             raise TypeError(f"unknown axis parameter(s) {sorted(unknown)}; "
@@ -226,11 +244,13 @@ class Axis:
 
         The friction state is zeroed, the velocity estimate starts at 0, the
         encoder history at the measured ``x`` and the noise sequence at its
-        seed.  Returns the first sample.
+        seed (so that a reset and the same inputs give the same arrays).
+        ``|x|`` and ``|v|`` are at most 1e9 (MuJoCo's instability guard acts
+        at 1e10).  Returns the first sample.
         """
         unit = "rad" if self.kind == "rotary" else "m"
-        x = V.real("x", x, unit=unit)
-        v = V.real("v", v, unit=f"{unit}/s")
+        x = _state("x", x, unit)
+        v = _state("v", v, f"{unit}/s")
         if self.stroke is not None and abs(x) > self.stroke:
             raise ValueError(f"x must lie within the stroke [-{self.stroke:g}, {self.stroke:g}] "
                              f"{unit}, got {x!r}")
@@ -274,6 +294,7 @@ class Axis:
         self._lane.set_state((snap.friction_state, io))
         self._hot.set_state(drive)
         self._encoder.set_state(snap.rng_state)
+        self._watch.clear()
         self._blocked = "the axis is closed" if self._closed else None
         mujoco.mj_forward(self.model, self.data)
 
@@ -282,10 +303,14 @@ class Axis:
     def step(self, current: float) -> Sample:
         """Hold ``current`` (A) for one control period and return the new sample.
 
-        The current is clipped at ``current_limit``.  Raises ``ValueError`` for
-        a NaN or infinite current.  An exception raised by the load function
-        propagates unchanged; the axis then refuses to step until
-        :meth:`restore` or :meth:`reset`.
+        The current (a real number: a string or a bool is a ``TypeError``) is
+        clipped at ``current_limit``.  Raises ``ValueError`` for a NaN or
+        infinite current, and on an axis without a current limit for one
+        beyond ``MAX_ACCELERATION * mass / force_constant``.  An exception
+        raised by the load function propagates unchanged, and a reset by
+        MuJoCo's instability guard (a NaN or huge force, velocity or
+        position) raises :class:`~testbed.plant.faults.DivergenceError`; the
+        axis then refuses to step until :meth:`restore` or :meth:`reset`.
 
         This is the per-period hot path (1e3 calls per simulated second): the
         work is done by a closure built by ``_hot_path``, with plain float math
@@ -378,7 +403,11 @@ def _hot_path(axis: Axis, lane) -> _HotPath:
     run = lane.run
     opt = axis._opt
     phi = axis.force_constant
-    lim = math.inf if axis.current_limit is None else axis.current_limit
+    unlimited = axis.current_limit is None
+    # unlimited: the step refuses currents beyond MAX_ACCELERATION (MuJoCo's guard)
+    lim = MAX_ACCELERATION * axis.mass / phi if unlimited else axis.current_limit
+    watch = axis._watch
+    guard_fired = watch.changed
     T = axis.control_period
     inv_T = 1.0 / T
     alpha = axis._alpha
@@ -392,16 +421,21 @@ def _hot_path(axis: Axis, lane) -> _HotPath:
 
     def step(current):
         nonlocal xm_prev, v_est, cur, sat, t_last, k
-        try:
+        tc = type(current)
+        if tc is float:
+            i = current
+        elif tc is _float64 or tc is int:
             i = float(current)
-        except (TypeError, ValueError):
-            raise TypeError(f"current must be a finite number in A, got {current!r}") from None
+        else:
+            i = _as_current(current)
         if i - i != 0.0:      # NaN or inf, in one comparison
             raise ValueError(f"current must be finite, got {current!r}")
         if axis._blocked is not None:
             axis._refuse()
         s = False
         if i > lim or i < -lim:
+            if unlimited:
+                _too_large(current, lim)
             i = lim if i > 0.0 else -lim
             s = True
         ctrl[0] = i
@@ -413,6 +447,10 @@ def _hot_path(axis: Axis, lane) -> _HotPath:
         except BaseException as exc:
             axis._blocked = f"{type(exc).__name__}: {exc}"
             raise
+        if guard_fired():
+            err = watch.error(k * T, T)
+            axis._blocked = f"DivergenceError: {err}"
+            raise err
         x = measure(qpos[0])
         v = (x - xm_prev) * inv_T
         if alpha is not None:
@@ -433,6 +471,29 @@ def _hot_path(axis: Axis, lane) -> _HotPath:
         xm_prev, v_est, cur, sat, t_last, k = state
 
     return _HotPath(step, get_state, set_state)
+
+
+def _state(name, value, unit) -> float:
+    """A reset's x or v: a finite real number with |value| <= MAX_STATE."""
+    f = V.real(name, value, unit=unit)
+    if abs(f) > MAX_STATE:
+        raise ValueError(f"{name} must be in [-{MAX_STATE:g}, {MAX_STATE:g}] {unit} (MuJoCo's "
+                         f"instability guard acts at 1e10), got {value!r}")
+    return f
+
+
+def _as_current(current) -> float:
+    """The slow path of the current's type check: a real number (numpy scalars too)."""
+    if not V.is_number(current):
+        raise TypeError(f"current must be a real number in A, got {V._show(current)}")
+    return float(current)
+
+
+def _too_large(current, lim):
+    raise ValueError(f"current must be in [-{lim:g}, {lim:g}] A on an axis without "
+                     f"current_limit (force_constant * |current| / mass <= "
+                     f"{MAX_ACCELERATION:g}: MuJoCo's instability guard resets beyond), "
+                     f"got {current!r}")
 
 
 class LinearStage(Axis):

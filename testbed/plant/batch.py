@@ -40,9 +40,12 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
+from .. import validation as V
 from .axis import Axis
 from .compiled import CompiledLane
+from .config import MAX_STATE
 from .drive import Encoder
+from .faults import WarningWatch
 from .lanes import FRICTION, LOAD, MOTOR, VELOCITY
 from .model import build_spec, check_integrator
 
@@ -82,23 +85,45 @@ class BatchSnapshot(NamedTuple):
     io: np.ndarray
     drive: tuple
     noise: tuple
+    kind: str = ""
+    n: int = 0
 
 
 def _float_array(name, value, n, unit=""):
-    arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
-    if arr is None or arr.dtype.kind != "f":
-        raise TypeError(f"{name} must be a number or a sequence of {n} numbers"
-                        f"{' in ' + unit if unit else ''}, got {value!r}")
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
+    """A number (every axis) or one real number per axis, finite, as a float array (n,)."""
+    if V.is_number(value):
+        arr = np.full(n, float(value))
+    elif isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
+        raise TypeError(f"{name} must be a number or a sequence of {n} real numbers"
+                        f"{' in ' + unit if unit else ''}, got {V._show(value)}")
+    else:
+        arr = V.vector(name, value, unit=unit, finite=False)
     if arr.shape != (n,):
         raise ValueError(f"{name} must be a number or have one entry per axis ({n}), "
-                         f"got shape {arr.shape}")
+                         f"got shape {np.shape(value)}")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         raise ValueError(f"{name} must be finite{' (' + unit + ')' if unit else ''}; "
                          f"{name}[{bad[0]}] = {float(arr[bad[0]])!r}")
+    big = np.flatnonzero(np.abs(arr) > MAX_STATE)
+    if big.size:
+        raise ValueError(f"{name} must be in [-{MAX_STATE:g}, {MAX_STATE:g}] {unit} (MuJoCo's "
+                         f"instability guard acts at 1e10); {name}[{big[0]}] = "
+                         f"{float(arr[big[0]])!r}")
     return arr
+
+
+def _currents(currents) -> np.ndarray:
+    """The slow path of the currents' type check: real numbers only (no str, no bool)."""
+    if V.is_number(currents):
+        return np.asarray(float(currents))         # 0-d: refused by the shape check
+    if isinstance(currents, (str, bytes, bool, np.bool_)) or currents is None:
+        raise TypeError(f"currents must be a sequence of real numbers in A, one per axis, "
+                        f"got {V._show(currents)}")
+    try:
+        return V.vector("currents", currents, unit="A", finite=False)
+    except ValueError:                              # 2-D: the shape check names it
+        return np.asarray(currents, dtype=float)
 
 
 class AxisBatch:
@@ -127,7 +152,10 @@ class AxisBatch:
     """
 
     def __init__(self, axes):
-        axes = list(axes) if not isinstance(axes, Axis) else None
+        try:
+            axes = list(axes) if not isinstance(axes, (Axis, str, bytes)) else None
+        except TypeError:
+            axes = None
         if not axes:
             raise TypeError("axes must be a non-empty sequence of testbed axes "
                             "(LinearStage or RotaryAxis)")
@@ -189,6 +217,7 @@ class AxisBatch:
         self._inv_T = 1.0 / self.control_period
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
         self._state_size = mujoco.mj_stateSize(self.model, self._state_spec)
+        self._watch = WarningWatch(self.data)
         self.reset()
 
     # ---------------------------------------------------------------- model
@@ -233,6 +262,8 @@ class AxisBatch:
     def reset(self, x=0.0, v=0.0) -> BatchSample:
         """Put every axis at ``x`` (m, rad; a number or one per axis) with velocity ``v``, t = 0.
 
+        ``|x|`` and ``|v|`` are at most 1e9 (MuJoCo's instability guard acts at 1e10).
+
         Friction states are zeroed, velocity estimates start at 0, the noise
         sequences at their seeds.  Returns the first sample.
         """
@@ -241,8 +272,8 @@ class AxisBatch:
         out = np.flatnonzero(np.abs(x) > self.stroke)
         if out.size:
             i = int(out[0])
-            raise ValueError(f"x must lie within each axis' stroke; x[{i}] = {x[i]!r} is outside "
-                             f"[-{self.stroke[i]:g}, {self.stroke[i]:g}]")
+            raise ValueError(f"x must lie within each axis' stroke; x[{i}] = {float(x[i])!r} is "
+                             f"outside [-{self.stroke[i]:g}, {self.stroke[i]:g}]")
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = x
         self.data.qvel[:] = v
@@ -259,6 +290,7 @@ class AxisBatch:
         self._cur = np.zeros(self.n)
         self._sat = np.zeros(self.n, dtype=bool)
         self._k = 0
+        self._blocked = None
         mujoco.mj_forward(self.model, self.data)
         return self.sample()
 
@@ -275,13 +307,18 @@ class AxisBatch:
                              (self._x_prev.copy(), self._v_est.copy(), self._cur.copy(),
                               self._sat.copy(), self._k),
                              (self._buf.copy(), self._buf_k, self._buf_states,
-                              tuple(self._encoders[i].get_state() for i in self._noisy)))
+                              tuple(self._encoders[i].get_state() for i in self._noisy)),
+                             self.kind, self.n)
 
     def restore(self, snap: BatchSnapshot) -> None:
         """Return to a :meth:`snapshot` of this batch."""
         if not isinstance(snap, BatchSnapshot) or snap.mj_state.shape != (self._state_size,) \
-                or snap.friction_state.shape != self._lane.state.shape:
-            raise TypeError("restore() takes a BatchSnapshot taken from this batch")
+                or snap.friction_state.shape != self._lane.state.shape \
+                or (snap.kind, snap.n) != (self.kind, self.n):
+            got = (f"a BatchSnapshot of {snap.n} {snap.kind} axes"
+                   if isinstance(snap, BatchSnapshot) else type(snap).__name__)
+            raise TypeError(f"restore() takes a BatchSnapshot taken from this batch ({self.n} "
+                            f"{self.kind} axes), got {got}")
         mujoco.mj_setState(self.model, self.data, snap.mj_state, self._state_spec)
         self._lane.state[:] = snap.friction_state
         self._lane.io_all[:] = snap.io
@@ -293,6 +330,8 @@ class AxisBatch:
         self._buf, self._buf_k, self._buf_states = buf.copy(), bk, bstates
         for i, st in zip(self._noisy, states):
             self._encoders[i].set_state(st)
+        self._watch.clear()
+        self._blocked = None
         mujoco.mj_forward(self.model, self.data)
 
     # ---------------------------------------------------------------- stepping
@@ -315,21 +354,35 @@ class AxisBatch:
 
         Each current is clipped at its axis' limit.  A non-finite current is
         refused (``ValueError`` naming the axis) before anything moves: MuJoCo
-        would reset the whole model on it.
+        would reset the whole model on it; strings and bools are a
+        ``TypeError``.  If MuJoCo's instability guard resets the model
+        anyway (a huge velocity or position), the step raises
+        :class:`~testbed.plant.faults.DivergenceError` naming the axis, and the
+        batch refuses to step until :meth:`restore` or :meth:`reset`.
         """
-        i = np.asarray(currents, dtype=float)
+        if type(currents) is np.ndarray and currents.dtype.kind == "f":
+            i = currents.astype(float, copy=False)
+        else:
+            i = _currents(currents)
         if i.shape != (self.n,):
             raise ValueError(f"currents must have one entry per axis ({self.n}), "
                              f"got shape {i.shape}")
         if not np.all(np.isfinite(i)):
             bad = int(np.flatnonzero(~np.isfinite(i))[0])
             raise ValueError(f"currents must be finite (A); currents[{bad}] = {float(i[bad])!r}")
+        if self._blocked is not None:
+            raise RuntimeError(f"the batch was stopped by {self._blocked}; call "
+                               f"restore(snapshot) or reset() first")
         lim = self.current_limit
         sat = (i > lim) | (i < -lim)
         i = np.clip(i, -lim, lim)
         self.data.ctrl[:] = i
         self._lane.io_all[:, MOTOR] = self.force_constant * i
         self._lane.run(self._nstep)
+        if self._watch.changed():
+            err = self._watch.error(self._k * self.control_period, self.control_period, batch=True)
+            self._blocked = f"DivergenceError: {err}"
+            raise err
         x = self._measure(self.data.qpos.copy())
         v = (x - self._x_prev) * self._inv_T
         if self._filtered.any():

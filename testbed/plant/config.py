@@ -7,8 +7,10 @@ parameter as the user wrote it (``inertia`` on a rotary axis when that alias
 was used) with its unit.
 
 Limits that would otherwise only fail later, in MuJoCo or at the first step,
-are refused here: :data:`MASS_RANGE`, :data:`TIMESTEP_RANGE` and at most
-:data:`MAX_STEPS_PER_PERIOD` physics steps per control period.
+are refused here: :data:`MASS_RANGE`, :data:`TIMESTEP_RANGE`, at most
+:data:`MAX_STEPS_PER_PERIOD` physics steps per control period, and a current
+limit or constant load whose acceleration exceeds :data:`MAX_ACCELERATION`
+(MuJoCo's instability guard resets the simulation at 1e10).
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ from .. import validation as V
 from ..friction import FrictionLaw
 
 __all__ = ["AxisConfig", "resolve", "DEFAULT", "MASS_RANGE", "TIMESTEP_RANGE",
-           "MAX_STEPS_PER_PERIOD", "INTEGRATORS", "LANES", "UNITS"]
+           "MAX_STEPS_PER_PERIOD", "MAX_ACCELERATION", "MAX_STATE", "MIN_RESOLUTION",
+           "INTEGRATORS", "LANES", "UNITS"]
 
 
 class _Default:
@@ -38,6 +41,15 @@ MASS_RANGE = (1e-9, 1e9)
 TIMESTEP_RANGE = (1e-7, 0.1)
 #: Most physics steps one control period may take (``control_period / timestep``).
 MAX_STEPS_PER_PERIOD = 10_000
+#: Largest acceleration a current (``force_constant * current / mass``) or a constant
+#: load (``|load| / mass``) may cause, m/s^2 (rad/s^2): a tenth of MuJoCo's ``mjMAXVAL``
+#: (1e10), beyond which its instability guard resets the simulation.
+MAX_ACCELERATION = 1e9
+#: Largest |position| (m, rad) and |velocity| (m/s, rad/s) a reset may set: below
+#: MuJoCo's ``mjMAXVAL`` (1e10).
+MAX_STATE = 1e9
+#: Finest encoder count accepted, m (rad): position / count must stay a finite number.
+MIN_RESOLUTION = 1e-15
 #: Integrator names accepted (RK4 is refused: it calls the passive callback four times).
 INTEGRATORS = ("Euler", "implicit", "implicitfast")
 
@@ -170,6 +182,11 @@ def resolve(defaults, kind: str, reference_friction: Callable[[], FrictionLaw],
     phi_n = V.positive(nm("force_constant_nominal"), given("force_constant_nominal"),
                        u["force_constant"])
     limit = V.positive("current_limit", given("current_limit"), "A", allow_none=True)
+    cap = MAX_ACCELERATION * mass / phi
+    if limit is not None and limit > cap:
+        raise ValueError(f"current_limit must be <= {cap:g} A on this axis (force_constant * "
+                         f"current_limit / mass <= {MAX_ACCELERATION:g} "
+                         f"{u['position']}/s^2), got {given('current_limit')!r}")
     lo, hi = TIMESTEP_RANGE
     h = V.real("timestep", given("timestep"), ge=lo, le=hi, unit="s")
     T = V.positive("control_period", given("control_period"), "s")
@@ -183,6 +200,9 @@ def resolve(defaults, kind: str, reference_friction: Callable[[], FrictionLaw],
                          f"({n} steps)")
     res = V.positive("encoder_resolution", given("encoder_resolution"), u["position"],
                      allow_none=True)
+    if res is not None and res < MIN_RESOLUTION:
+        raise ValueError(f"encoder_resolution must be >= {MIN_RESOLUTION:g} {u['position']} or "
+                         f"None, got {given('encoder_resolution')!r}")
     vf = V.positive("velocity_filter", overrides.get("velocity_filter"), "Hz", allow_none=True)
     if vf is not None and vf >= 0.5 / T:
         raise ValueError(f"velocity_filter must be below the Nyquist frequency "
@@ -203,6 +223,11 @@ def resolve(defaults, kind: str, reference_friction: Callable[[], FrictionLaw],
             raise TypeError(f"load must be a callable (t, x, v) -> F_ext, a constant F_ext in "
                             f"{u['force']} or None, got {load!r}")
         load = V.real("load", load, unit=u["force"])
+        if abs(load) > MAX_ACCELERATION * mass:
+            raise ValueError(f"load must be in [-{MAX_ACCELERATION * mass:g}, "
+                             f"{MAX_ACCELERATION * mass:g}] {u['force']} on this axis "
+                             f"(|load| / mass <= {MAX_ACCELERATION:g} {u['position']}/s^2), "
+                             f"got {overrides.get('load')!r}")
     integrator = overrides.get("integrator")
     if integrator is not None:
         if isinstance(integrator, str) and integrator.lower() == "rk4":

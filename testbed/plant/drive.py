@@ -54,7 +54,8 @@ class Encoder:
     noise : float or None
         Standard deviation of the noise added before quantisation, m (rad).
     seed : int or None
-        Seed of the noise generator; :meth:`reseed` starts its sequence again.
+        Seed of the noise generator (None: fresh entropy, drawn once);
+        :meth:`reseed` starts its sequence again.
 
     Examples
     --------
@@ -66,13 +67,16 @@ class Encoder:
         self.resolution = resolution
         self.noise = noise
         self.seed = seed
-        self.rng = np.random.default_rng(seed) if noise else None
+        # seed None: fresh entropy, drawn once, so that reseed() restarts this sequence too
+        self._start = seed if seed is not None else np.random.SeedSequence()
+        self.rng = np.random.default_rng(self._start) if noise else None
         self._normal = None if self.rng is None else self.rng.standard_normal
 
     def reseed(self) -> None:
-        """Restart the noise sequence from the seed (no-op without noise or seed)."""
-        if self.rng is not None and self.seed is not None:
-            self.rng.bit_generator.state = np.random.default_rng(self.seed).bit_generator.state
+        """Restart the noise sequence from the seed (with seed None: from the entropy
+        drawn at construction); no-op without noise."""
+        if self.rng is not None:
+            self.rng.bit_generator.state = np.random.default_rng(self._start).bit_generator.state
 
     def measure(self, x: float) -> float:
         """Encoder reading of the true position ``x`` (m, rad)."""

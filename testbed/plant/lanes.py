@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from ..friction.kernel import Program, carry_state, law_force
 from .callbacks import step_with
+from .faults import DivergenceError
 
 __all__ = ["PythonLane", "make_lane", "MOTOR", "FRICTION", "VELOCITY", "LOAD"]
 
@@ -71,7 +72,12 @@ class PythonLane:
             if load is None:
                 fe = io[3]
             else:
-                io[3] = fe = float(load(data.time, x, v))
+                fe = load(data.time, x, v)
+                if type(fe) is not float:
+                    fe = _load_value(load, fe, data.time)
+                if fe - fe != 0.0:            # NaN or inf: MuJoCo would reset the data
+                    _bad_load(load, fe, data.time)
+                io[3] = fe
             io[1] = f = force(p, s, x, v, io[0] - fe)
             io[2] = v
             qfrc[0] -= f + fe
@@ -94,6 +100,26 @@ class PythonLane:
         friction, io = state
         self.state[:] = friction
         self.io[:] = io
+
+
+def _name(load) -> str:
+    return getattr(load, "__qualname__", None) or repr(load)
+
+
+def _load_value(load, value, t) -> float:
+    """A load function's value as a float: a real number (numpy scalars too)."""
+    from ..validation import _show, is_number
+    if not is_number(value):
+        raise TypeError(f"load function {_name(load)}(t, x, v) must return a real number in N "
+                        f"(N m), got {_show(value)} at t = {t:.6g} s")
+    return float(value)
+
+
+def _bad_load(load, value, t):
+    # a fault of the simulation (a run stops on it), not a bad argument: DivergenceError
+    raise DivergenceError(f"load function {_name(load)}(t, x, v) returned {value!r} at "
+                          f"t = {t:.6g} s (it must return a finite force in N, N m)",
+                          "load", t)
 
 
 def make_lane(name: str, model, data, program: Program, load):
