@@ -91,9 +91,13 @@ def scale_friction(law: FrictionLaw, factor: float, static: str = "ratio") -> Fr
     factor = V.real("factor", factor, ge=0.0)
     if static not in _STATIC_MODES:
         raise ValueError(f"static must be one of {_STATIC_MODES}, got {static!r}")
-    if isinstance(law, FrictionSum):
-        return FrictionSum([_scale_one(x, factor, static) for x in law.laws])
-    return _scale_one(law, factor, static)
+    try:
+        if isinstance(law, FrictionSum):
+            return FrictionSum([_scale_one(x, factor, static) for x in law.laws])
+        return _scale_one(law, factor, static)
+    except ValueError as exc:          # e.g. a LuGre fs scaled to 0
+        raise ValueError(f"factor must leave a valid friction law ({exc}), got {factor!r}") \
+            from None
 
 
 class LubricantWarming:

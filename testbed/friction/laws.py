@@ -33,12 +33,18 @@ from .. import validation as V
 from .stribeck import stribeck_level
 
 __all__ = ["FrictionLaw", "CoulombViscous", "Stribeck", "LuGre", "Ripple", "FrictionSum",
-           "VS_MIN", "DELTA_MAX"]
+           "VS_MIN", "DELTA_MAX", "FS_MIN", "PITCH_MIN"]
 
 #: Smallest Stribeck velocity accepted, m/s (rad/s): 1/vs^2 must stay finite.
 VS_MIN = 1e-9
 #: Largest Stribeck exponent accepted (the literature uses 0.5-2; 100 is a step).
 DELTA_MAX = 100.0
+#: Smallest LuGre static level accepted, N (N m): the kernel keeps g(v) >= 1e-12 fs,
+#: and the bristle rate |v| / g must stay finite up to |v| = 1e10.
+FS_MIN = 1e-100
+#: Smallest ripple pitch accepted, m (rad): the harmonics' wavenumbers 2 pi k / pitch
+#: times the position must stay finite.
+PITCH_MIN = 1e-12
 
 _F = "N (N m)"
 _B = "N s/m (N m s/rad)"
@@ -261,7 +267,8 @@ class LuGre(FrictionLaw):
     sigma1 : float
         Bristle damping, N s/m, ``sigma1 >= 0``.
     fc, fs : float
-        Coulomb and static levels, N, ``0 <= fc <= fs``, ``fs > 0``.  With
+        Coulomb and static levels, N, ``0 <= fc <= fs``, ``fs >= 1e-100``
+        (:data:`FS_MIN`: the bristle rate ``|v| / g`` stays finite).  With
         ``fc = 0`` the level ``g(v)`` vanishes at speed; the kernel keeps it
         at ``1e-12 fs`` at least (:data:`testbed.friction.kernel.G_FLOOR`).
     vs : float
@@ -298,6 +305,9 @@ class LuGre(FrictionLaw):
         self.fc, self.fs, self.vs, self.delta = _stribeck_params(fc, fs, vs, delta)
         if self.fs <= 0.0:
             raise ValueError(f"fs must be > 0 {_F} (g(v) >= fc must stay positive), got {fs!r}")
+        if self.fs < FS_MIN:
+            raise ValueError(f"fs must be >= {FS_MIN:g} {_F} (the bristle rate |v| / g(v), "
+                             f"g >= 1e-12 fs, must stay finite), got {fs!r}")
         self.B = V.real("B", B, ge=0.0, unit=_B)
         self.discretization = V.choice("discretization", discretization, ("advanced", "dcmotor"))
 
@@ -368,7 +378,8 @@ class Ripple(FrictionLaw):
     amplitudes : sequence of float
         Harmonic amplitudes ``A_k``, N (N m), finite, at least one.
     pitch : float
-        Spatial period, m (rad), ``pitch > 0``.
+        Spatial period, m (rad), ``pitch >= 1e-12`` (:data:`PITCH_MIN`: the
+        wavenumbers ``2 pi k / pitch`` times the position stay finite).
     phases : sequence of float, optional
         Phase of each harmonic, rad (default all zero).
 
@@ -387,6 +398,9 @@ class Ripple(FrictionLaw):
                              f"got {amplitudes!r}")
         self.amplitudes = tuple(float(a) for a in amps)
         self.pitch = V.real("pitch", pitch, gt=0.0, unit="m (rad)")
+        if self.pitch < PITCH_MIN:
+            raise ValueError(f"pitch must be >= {PITCH_MIN:g} m (rad) (2 pi k / pitch times the "
+                             f"position must stay finite), got {pitch!r}")
         if phases is None:
             phases = (0.0,) * len(self.amplitudes)
         ph = V.vector("phases", phases, unit="rad")
@@ -435,12 +449,19 @@ class FrictionSum(FrictionLaw):
     """
 
     def __init__(self, laws: Sequence[FrictionLaw]):
-        laws = tuple(laws)
+        given = laws
+        try:
+            laws = tuple(laws) if not isinstance(laws, (str, bytes, FrictionLaw)) else None
+        except TypeError:
+            laws = None
+        if laws is None:
+            raise TypeError(f"laws must be a sequence of FrictionLaw objects, got {given!r}")
         for law in laws:
             if not isinstance(law, FrictionLaw):
                 raise TypeError(f"laws must be FrictionLaw objects, got {law!r}")
         if not laws:
-            raise ValueError("a FrictionSum needs at least one law")
+            raise ValueError("laws must be a non-empty sequence of FrictionLaw objects "
+                             "(a FrictionSum needs at least one law), got ()")
         self._laws = tuple(t for law in laws for t in law.laws)
 
     @property
