@@ -17,7 +17,10 @@ A 256-axis, 40 s run keeps a few hundred kilobytes of accumulators.
 An axis that diverges (a non-finite command, the error beyond
 ``max_error``, the position at its stroke) stops - its current is zero from
 then on and nothing more of it is accumulated - and is flagged with its
-reason, while the others run on.
+reason, while the others run on.  If MuJoCo's instability guard resets the
+batch model (:class:`~testbed.plant.faults.DivergenceError`), every axis
+still running stops there: the axis it names with the reason, the others
+"stopped with the batch: <reason>".
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ from numba import njit
 from . import validation as V
 from .controllers.batch import PerAxis, vectorise
 from .plant.batch import AxisBatch
+from .plant.faults import DivergenceError
+from .simulate import MAX_PERIODS
 
 __all__ = ["simulate_batch", "BatchRun", "RECORDABLE", "RUN_FIELDS"]
 
@@ -296,7 +301,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
     reference : callable
         ``reference(t) -> Reference(x, v, a, j)``, the same for every axis.
     duration : float
-        Simulated time, s (> 0).
+        Simulated time, s (> 0): at least one control period, at most
+        :data:`testbed.simulate.MAX_PERIODS` (10 million) periods.
     settle : float, default 0.0
         Start of the metrics window, s (0 <= settle < duration).
     max_error : float or None, default 1.0
@@ -331,7 +337,14 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
     """
     if not isinstance(batch, AxisBatch):
         raise TypeError(f"batch must be a testbed.AxisBatch, got {type(batch).__name__}")
-    controllers = list(controllers)
+    given = controllers
+    try:
+        controllers = list(given) if not isinstance(given, (str, bytes)) else None
+    except TypeError:
+        controllers = None
+    if controllers is None:
+        raise TypeError(f"controllers must be a sequence of one controller per axis, "
+                        f"got {V._show(given)}")
     n = batch.n
     if len(controllers) != n:
         raise ValueError(f"controllers must hold one controller per axis ({n}), "
@@ -348,11 +361,21 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
     record = RUN_FIELDS if isinstance(record, str) and record == "run" else tuple(record)
     for f in record:
         V.choice("record", f, RECORDABLE)
-    rec_axes = np.arange(n) if record_axes is None else np.asarray(record_axes, dtype=int)
+    rec_axes = np.arange(n) if record_axes is None else np.asarray(record_axes)
+    if rec_axes.dtype.kind not in "iu" and not (rec_axes.size == 0 and rec_axes.ndim == 1):
+        raise TypeError(f"record_axes must be a sequence of axis indices (integers in "
+                        f"[0, {n - 1}]) or None, got {V._show(record_axes)}")
+    rec_axes = np.atleast_1d(rec_axes).astype(int)
     if rec_axes.size and (rec_axes.min() < 0 or rec_axes.max() >= n):
         raise ValueError(f"record_axes must be axis indices in [0, {n - 1}], got {record_axes!r}")
     T = batch.control_period
     nper = int(round(duration / T))
+    if nper < 1:
+        raise ValueError(f"duration must be at least one control period ({T:g} s), "
+                         f"got {duration!r}")
+    if nper > MAX_PERIODS:
+        raise ValueError(f"duration must be at most {MAX_PERIODS * T:g} s ({MAX_PERIODS} "
+                         f"control periods of {T:g} s), got {duration!r} ({nper} periods)")
 
     for c in controllers:
         c.reset()
@@ -422,7 +445,14 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
         live = alive.copy()
         currents = np.where(live, cmd, 0.0)
         before = sample
-        sample = batch.step(currents)
+        try:
+            sample = batch.step(currents)
+        except DivergenceError as exc:
+            # MuJoCo's guard reset the whole model: every live axis stops (the period is lost)
+            culprit = exc.axis
+            stop(live, lambda i: exc.reason if i == culprit else
+                 f"stopped with the batch: {exc.reason}")
+            break
         x_new = batch.x
         hit = live & (np.abs(x_new) >= stroke)
         # the period counts for the axes alive when it started (as the single lane's k += 1)

@@ -272,8 +272,23 @@ class Run:
         Returns
         -------
         Run
+
+        Raises
+        ------
+        ValueError
+            ``path`` is not an ``.npz`` file of a run.
         """
-        with np.load(os.fspath(path)) as d:
+        try:
+            npz = np.load(os.fspath(path))
+        except (ValueError, OSError) as exc:
+            if isinstance(exc, FileNotFoundError):
+                raise
+            raise ValueError(f"path must be an .npz file written by Run.save_npz, got "
+                             f"{os.fspath(path)!r} ({exc})") from None
+        if not hasattr(npz, "files") or "settle" not in npz.files:
+            raise ValueError(f"path must be an .npz file written by Run.save_npz, got "
+                             f"{os.fspath(path)!r} (no 'settle' array)")
+        with npz as d:
             kw = {k: d[k] for k in cls._ARRAYS if k in d.files}
             if "periods" in d.files:                      # compact
                 kw = {k: (v.astype(float) if v.dtype == np.float32 else v)

@@ -22,9 +22,50 @@ import warnings
 
 import numpy as np
 
+from . import validation as V
+from .plant.faults import DivergenceError
 from .run import Run
 
-__all__ = ["simulate", "Run"]
+__all__ = ["simulate", "Run", "MAX_PERIODS"]
+
+#: Most control periods one :func:`simulate` call records: its arrays take about
+#: 150 bytes a period (1.5 GB at the cap; 2.8 hours at 1 kHz).
+MAX_PERIODS = 10_000_000
+
+#: What :func:`simulate` needs of an axis.
+_AXIS_API = ("step", "x", "v", "control_period", "friction_force", "mass", "force_constant")
+_float64 = np.float64
+
+
+def _check_axis(axis):
+    missing = [a for a in _AXIS_API if not hasattr(axis, a)]
+    if missing:
+        raise TypeError(f"axis must be a testbed axis (LinearStage, RotaryAxis, or an object "
+                        f"with {', '.join(_AXIS_API)}), got {V._show(axis)}"
+                        f"{'' if isinstance(axis, str) else ' lacking ' + ', '.join(missing)}")
+
+
+def _window(duration, settle):
+    """``duration`` (finite, > 0 s) and ``settle`` (0 <= settle < duration) as floats."""
+    if not V.is_number(duration):
+        V.positive("duration", duration, "s")              # raises the TypeError
+    if not V.is_number(settle):
+        V.nonnegative("settle", settle, "s")
+    d, st = float(duration), float(settle)
+    if not (math.isfinite(d) and d > 0.0):
+        raise ValueError(f"duration must be finite and > 0 s, got {duration!r}")
+    if not (math.isfinite(st) and 0.0 <= st < d):
+        raise ValueError(f"settle must satisfy 0 <= settle < duration ({d:g} s), "
+                         f"got {settle!r}")
+    return d, st
+
+
+def _command(i, controller, t):
+    """The slow path of the command's type check: a real number (numpy scalars too)."""
+    try:
+        return V.as_number(f"controller.update(sample, ref) ({type(controller).__name__})", i)
+    except TypeError as exc:
+        raise TypeError(f"{exc} as the current command in A at t = {t:.6g} s") from None
 
 
 def _check_reference(reference):
@@ -76,7 +117,9 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
     reference : callable
         ``reference(t) -> Reference(x, v, a, j)`` (m, m/s, m/s^2, m/s^3).
     duration : float
-        Simulated time, s (> 0); ``round(duration / control_period)`` periods.
+        Simulated time, s (> 0); ``round(duration / control_period)`` periods,
+        at least one and at most :data:`MAX_PERIODS` (10 million: about
+        1.5 GB of arrays).
     settle : float, default 0.0
         Start of the metrics window, s (0 <= settle < duration).
     progress : bool or None, default None
@@ -85,8 +128,12 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
         wall time and stderr is a terminal; True: always; False: never.
     max_error : float or None, default 1.0
         Divergence limit on the true error ``|x - x_ref|``, m (rad); None: no
-        limit.  The run also stops on a non-finite current or state and when
-        the position reaches the axis' stroke (end stops).
+        limit.  The run also stops on a non-finite current command, a
+        non-finite state, a :class:`~testbed.plant.faults.DivergenceError`
+        of the axis (MuJoCo's instability guard reset the simulation, a load
+        function returned NaN) and when the position reaches the axis'
+        stroke (end stops).  A command that is not a real number (a string,
+        None) is a ``TypeError``.
 
     Returns
     -------
@@ -101,25 +148,22 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
     >>> c = tb.PID.design(2.5, 10.0, 4.0, crossover_hz=20, period=1e-3)  # doctest: +SKIP
     >>> run = tb.simulate(axis, c, tb.Sine(0.4, 0.8, 0.785), 5.0)       # doctest: +SKIP
     """
+    _check_axis(axis)
     for name in ("reset", "update"):
         if not callable(getattr(controller, name, None)):
             raise TypeError(f"controller must have {name}(); got {type(controller).__name__}")
     _check_reference(reference)
-    try:
-        duration = float(duration)
-        settle = float(settle)
-    except (TypeError, ValueError):
-        raise TypeError(f"duration and settle must be numbers, got {duration!r}, {settle!r}") \
-            from None
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise ValueError(f"duration must be finite and > 0 s, got {duration!r}")
-    if not (math.isfinite(settle) and 0.0 <= settle < duration):
-        raise ValueError(f"settle must satisfy 0 <= settle < duration ({duration} s), "
-                         f"got {settle!r}")
-    if max_error is not None and not (max_error > 0.0):
-        raise ValueError(f"max_error must be > 0 m or None, got {max_error!r}")
+    duration, settle = _window(duration, settle)
+    max_error = V.positive("max_error", max_error, "m (rad)", allow_none=True)
     h = float(axis.control_period)
     n = int(round(duration / h))
+    if n < 1:
+        raise ValueError(f"duration must be at least one control period ({h:g} s), "
+                         f"got {duration!r}")
+    if n > MAX_PERIODS:
+        raise ValueError(f"duration must be at most {MAX_PERIODS * h:g} s ({MAX_PERIODS} "
+                         f"control periods of {h:g} s, about 150 bytes each), got {duration!r} "
+                         f"({n} periods)")
     stroke = getattr(axis, "stroke", None)
 
     controller.reset()
@@ -164,6 +208,9 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
             x_meas[k] = sample.x
             v_est[k] = sample.v
             i = controller.update(sample, ref)
+            ti = type(i)
+            if ti is not float and ti is not _float64:
+                i = _command(i, controller, sample.t)
             cmd[k] = i
             if has_par:
                 par[k] = controller.parameters
@@ -174,14 +221,19 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
                 e1[k] = controller.e1
                 e2[k] = controller.e2
             if not math.isfinite(i):
-                diverged = f"non-finite current command {i!r} at t = {sample.t:.6g} s"
+                diverged = (f"non-finite current command {i!r} (the controller's output) "
+                            f"at t = {sample.t:.6g} s")
                 break
             err = abs(ref.x - xt)
             if max_error is not None and err > max_error:
                 diverged = (f"tracking error |x - x_ref| = {err:.4g} exceeds max_error = "
                             f"{max_error:g} at t = {sample.t:.6g} s")
                 break
-            sample = axis.step(i)
+            try:
+                sample = axis.step(i)
+            except DivergenceError as exc:     # MuJoCo's guard, a NaN load: the period is lost
+                diverged = exc.reason
+                break
             cur[k] = sample.current
             sat[k] = sample.saturated
             fr[k] = axis.friction_force

@@ -34,7 +34,7 @@ from numbers import Integral, Real
 import numpy as np
 
 __all__ = ["real", "positive", "nonnegative", "integer", "seed", "choice", "vector",
-           "describe_range", "is_number"]
+           "describe_range", "is_number", "as_number"]
 
 
 def _show(value) -> str:
@@ -219,3 +219,43 @@ def vector(name: str, value, *, size=None, min_size: int = 0, unit: str = "",
             raise ValueError(f"{name} must be finite; {name}[{i}] = {float(arr[i])!r} "
                              f"({bad.size} non-finite value(s))")
     return arr
+
+
+def as_number(name: str, value) -> float:
+    """``value`` as a float if it is a real number, NaN and infinities included.
+
+    For values that the caller checks for finiteness itself (a controller's
+    output, where NaN is a divergence, not a bad argument): a string, a bool,
+    None or an array is a ``TypeError``; numpy scalars and 0-d arrays count
+    as numbers.
+
+    Parameters
+    ----------
+    name : str
+        What produced the value, as the user knows it
+        (``"controller.update(sample, ref)"``).
+    value : object
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not a real number.
+
+    Examples
+    --------
+    >>> as_number("controller.update(sample, ref)", np.float32(0.5))
+    0.5
+    >>> as_number("controller.update(sample, ref)", float("nan"))
+    nan
+    >>> as_number("controller.update(sample, ref)", "0.5")
+    Traceback (most recent call last):
+    ...
+    TypeError: controller.update(sample, ref) must return a real number, got '0.5' (str)
+    """
+    if not is_number(value):
+        raise TypeError(f"{name} must return a real number, got {_show(value)}")
+    return float(value)

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import testbed as tb
+from _hold import Hold
 from testbed.controllers.batch import BatchBackstepping, BatchPID, PerAxis, vectorise
 from testbed.scenarios.shared import LINEAR, ROTARY, ScaledModel, backstepping_options
 
@@ -223,3 +224,48 @@ def test_bad_steps_and_runs_refused():
     with pytest.raises(ValueError, match="record must be one of"):
         tb.simulate_batch(batch, [UserController(1.0)] * 3, tb.Sine(0.1, 1.0), 0.1,
                           record=("position",))
+
+
+# ---------------------------------------------------------------- faults (issue 11)
+
+def _lugre(sigma1=1000.0):
+    return tb.LuGre(2e6, sigma1, 2.0, 3.0, 0.01, 4.0)
+
+
+def test_a_mujoco_guard_reset_of_a_batch_names_the_axis():
+    """Axis 1's bristle damping of 1e30 N s/m at 1e-8 m/s: ~4e21 m/s^2.  MuJoCo
+    resets the whole batch model; the step raises DivergenceError naming axis 1,
+    the batch is blocked, and restore() continues as a batch that never diverged."""
+    laws = [_lugre(), _lugre(1e30), _lugre()]
+    batch = tb.AxisBatch([tb.LinearStage(friction=law) for law in laws])
+    batch.reset(v=[0.0, 1e-8, 0.0])
+    snap = batch.snapshot()
+    with pytest.raises(tb.DivergenceError, match=r"mjWARN_BADQACC.* on axis 1 \(DOF 1\)") as info:
+        batch.step(np.full(3, 0.2))
+    assert info.value.axis == 1
+    with pytest.raises(RuntimeError, match=r"restore\(snapshot\) or reset\(\)"):
+        batch.step(np.full(3, 0.2))
+    healthy = tb.AxisBatch([tb.LinearStage(friction=_lugre()) for _ in range(3)])
+    healthy.reset(v=[0.0, 1e-8, 0.0])
+    batch.restore(snap)
+    batch._lane.set_program(healthy._programs[1], axis=1)     # axis 1 healed
+    for _ in range(5):
+        a, b = batch.step(np.full(3, 0.2)), healthy.step(np.full(3, 0.2))
+        np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_simulate_batch_flags_a_guard_reset():
+    laws = [_lugre(), _lugre(1e30), _lugre()]
+    batch = tb.AxisBatch([tb.LinearStage(friction=law) for law in laws])
+    batch.reset(v=[0.0, 1e-8, 0.0])
+    run = tb.simulate_batch(batch, [Hold(0.2) for _ in range(3)], tb.Constant(0.0), 0.1)
+    assert "instability guard" in run.diverged[1] and "axis 1" in run.diverged[1]
+    assert run.diverged[0].startswith("stopped with the batch: ")
+    assert run.diverged[2] == run.diverged[0]
+    assert list(run.periods) == [0, 0, 0]
+
+
+def test_batch_restore_refuses_another_batch():
+    batch = tb.AxisBatch([tb.LinearStage() for _ in range(2)])
+    with pytest.raises(TypeError, match=r"\(2 linear axes\), got a BatchSnapshot of 3 linear"):
+        batch.restore(tb.AxisBatch([tb.LinearStage() for _ in range(3)]).snapshot())

@@ -13,6 +13,7 @@ import testbed as tb
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _fakeaxis import FakeAxis  # noqa: E402
+from _hold import Hold  # noqa: E402
 
 P = tb.parameters.LINEAR_STAGE
 H = P["control_period"]
@@ -199,15 +200,7 @@ def test_lyapunov_decreases_outside_ultimate_bound():
                                                         run.parameters))
 
 
-class _ConstantCurrent:
-    def __init__(self, i):
-        self.i = i
-
-    def reset(self):
-        pass
-
-    def update(self, sample, ref):
-        return self.i
+_ConstantCurrent = Hold
 
 
 def test_divergence_stops_with_reason():
@@ -263,3 +256,56 @@ def test_save_npz_roundtrip_and_progress(tmp_path, capsys):
     axis.reset()
     tb.simulate(axis, _backstepping(), REF, 0.5)            # None: not on a non-terminal
     assert capsys.readouterr().err == ""
+
+
+# ---------------------------------------------------------------- faults (issue 11)
+
+def test_a_load_turning_nan_mid_run_is_a_divergence():
+    """Before: MuJoCo reset the data at t = 0.5001 s and the run finished with
+    diverged=None while x jumped back to 0.  The load is 0 before 0.5 s, so the
+    500 good periods are those of a run with a zero load, bit for bit."""
+    def my_load(t, x, v):
+        return math.nan if t >= 0.5 else 0.0
+
+    with pytest.warns(RuntimeWarning, match="my_load"):
+        run = tb.simulate(tb.LinearStage(load=my_load), Hold(0.2), tb.Constant(0.0), 1.0)
+    assert "load function" in run.diverged and "nan at t = 0.5001 s" in run.diverged
+    good = tb.simulate(tb.LinearStage(load=lambda t, x, v: 0.0), Hold(0.2), tb.Constant(0.0),
+                       0.5)
+    assert len(run) == 500
+    np.testing.assert_array_equal(run.x, good.x)
+
+
+def test_a_mujoco_guard_reset_is_a_divergence_with_its_reason():
+    """A load of 1e30 N from t = 0.3 s: MuJoCo's guard resets the data; the run
+    stops there with the warning as its reason, and its 300 good periods are
+    those of a run with a zero load."""
+    with pytest.warns(RuntimeWarning, match="instability guard"):
+        run = tb.simulate(tb.LinearStage(load=lambda t, x, v: 1e30 if t >= 0.3 else 0.0),
+                          Hold(0.2), tb.Constant(0.0), 1.0)
+    assert "mjWARN_BADQACC" in run.diverged and "from t = 0.3 s" in run.diverged
+    good = tb.simulate(tb.LinearStage(load=lambda t, x, v: 0.0), Hold(0.2), tb.Constant(0.0),
+                       0.3)
+    assert len(run) == 300
+    np.testing.assert_array_equal(run.x, good.x)           # nothing of the reset recorded
+
+
+def test_a_nan_command_names_the_controller_output():
+    with pytest.warns(RuntimeWarning, match="the controller's output"):
+        run = tb.simulate(tb.LinearStage(), Hold(math.nan), tb.Constant(0.0), 0.1)
+    assert len(run) == 0
+
+
+def test_numpy_commands_are_numbers():
+    a = tb.simulate(tb.LinearStage(), Hold(np.float32(0.25)), tb.Constant(0.0), 0.05)
+    b = tb.simulate(tb.LinearStage(), Hold(0.25), tb.Constant(0.0), 0.05)
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_reset_and_simulate_again_repeats_a_noisy_run():
+    """Before, reset() did not re-seed the noise of an axis built with seed=None."""
+    axis = tb.LinearStage(noise=2e-6)
+    first = tb.simulate(axis, Hold(0.2), tb.Constant(0.0), 0.2)
+    axis.reset()
+    second = tb.simulate(axis, Hold(0.2), tb.Constant(0.0), 0.2)
+    np.testing.assert_array_equal(first.x_meas, second.x_meas)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .. import validation as V
 from ..fuzzy import FuzzyFrictionModel
 from ..fuzzy.rules import rule_zeta
 from ..plant.drive import Sample
@@ -291,7 +292,9 @@ class PerAxis:
         cur = np.zeros(self.n) if current is None else current
         for i, c in enumerate(self.controllers):
             s = Sample(t, float(x[i]), float(v[i]), float(cur[i]), bool(saturated[i]))
-            out[i] = float(c.update(s, ref))
+            r = c.update(s, ref)        # a real number: no str or bool (NaN: a divergence)
+            out[i] = r if type(r) is float else V.as_number(
+                f"controller.update(sample, ref) ({type(c).__name__})", r)
         return out
 
 
