@@ -33,7 +33,8 @@ def _scenario_lines(wrap: bool = False) -> list[str]:
     return lines
 
 
-def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
+def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser,
+                       argparse.ArgumentParser]:
     ap = argparse.ArgumentParser(prog="testbed", description=(
         "MuJoCo testbed for friction compensation in mechatronic drives. "
         "'testbed list' shows the scenarios; 'testbed run NAME --help' their options."))
@@ -54,14 +55,14 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     study.add_argument("--out", default=None,
                        help="output folder (default: a new folder under runs/)")
     study.add_argument("--workers", type=int, default=None,
-                       help="local Dask worker processes (default: the machine's cores; 0: in "
-                            "this process)")
+                       help="local Dask worker processes, >= 0 (default: the machine's cores; "
+                            "0: in this process)")
     study.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="a running Dask scheduler (default DASK_SCHEDULER_ADDRESS if set)")
     study.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     study.add_argument("--force", action="store_true",
                        help="start the study afresh in an --out that holds it")
-    return ap, run
+    return ap, run, study
 
 
 def main(argv=None) -> int:
@@ -81,13 +82,19 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 for no command, no or an unknown scenario
-        (argparse exits with 2 on bad options, a scenario with a message on a
-        bad value).
+        Exit status: 0 on success, 2 for no command, no or an unknown scenario.
+
+    Raises
+    ------
+    SystemExit
+        Status 2 for a bad option or value (argparse's, or
+        :class:`testbed.scenarios.common.UsageError`: the usage and one line
+        ``PROG: error: <option> must be <range>, got <value>``); 130 after
+        SIGINT, 143 after SIGTERM (the files written are complete).
     """
     os.environ.setdefault("MPLBACKEND", "Agg")
     argv = list(sys.argv[1:] if argv is None else argv)
-    ap, run = _parser()
+    ap, run, study = _parser()
     if not argv:
         ap.print_help()
         return 2
@@ -95,7 +102,7 @@ def main(argv=None) -> int:
     if args.command == "study":
         if rest:
             ap.error(f"unexpected arguments: {' '.join(rest)}")
-        return _study(args)
+        return _study(args, study)
     if args.command == "list":
         if rest:
             ap.error(f"unexpected arguments: {' '.join(rest)}")
@@ -118,26 +125,43 @@ def main(argv=None) -> int:
     return 0
 
 
-def _study(args) -> int:
-    """``testbed study SPEC.toml``: load, run or resume, print the table."""
+def _study(args, parser) -> int:
+    """``testbed study SPEC.toml``: check, load, run or resume, print the table."""
     import time
 
-    from .output import new_run_dir
-    from .scenarios.common import _output_folder
+    from .output import interruptible, new_run_dir
+    from .scenarios.common import (UsageError, _output_folder, check_out, interrupted_exit,
+                                   option, report_usage_error)
     from .scenarios.monte_carlo import print_summary
-    from .studies.engine import run_study
+    from .studies.engine import SchedulerError, check_folder, check_scheduler, run_study
     from .studies.spec import load_spec
+    from .validation import integer
 
     try:
-        spec = load_spec(args.spec)
-    except (OSError, ValueError, TypeError) as exc:
-        print(f"testbed study: {exc}", file=sys.stderr)
-        return 2
-    out = _output_folder(f"study-{spec.name}", args.out, args.force, resumable=True) \
-        if args.out else new_run_dir(f"study-{spec.name}")
+        if args.workers is not None:
+            option(integer, "--workers", args.workers, ge=0)
+        option(check_scheduler, "--scheduler", args.scheduler)
+        check_out(args.out)
+        try:
+            spec = load_spec(args.spec)
+        except (OSError, ValueError, TypeError) as exc:
+            raise UsageError(str(exc)) from None
+        out = _output_folder(f"study-{spec.name}", args.out, args.force, resumable=True) \
+            if args.out else new_run_dir(f"study-{spec.name}")
+        option(check_folder, spec, out, "--out")
+    except UsageError as exc:
+        report_usage_error(parser, exc)
+        raise
     t0 = time.perf_counter()
-    summary = run_study(spec, out, workers=args.workers, scheduler=args.scheduler,
-                        plots=not args.no_plots)
+    try:
+        with interruptible():
+            summary = run_study(spec, out, workers=args.workers, scheduler=args.scheduler,
+                                plots=not args.no_plots)
+    except SchedulerError as exc:
+        report_usage_error(parser, f"--scheduler: {exc}")
+        raise UsageError(f"--scheduler: {exc}") from None
+    except KeyboardInterrupt as exc:
+        raise interrupted_exit(exc, "testbed study", out) from None
     print(f"\n{spec.name}: {summary['plants']} plants, {spec.duration:g} s each, metrics after "
           f"{spec.settle:g} s")
     print_summary(summary)

@@ -14,6 +14,7 @@ import numpy as np
 
 from .output import atomic_path
 from .validation import choice, real, vector
+from .validation import seed as check_seed
 
 __all__ = ["FrictionData"]
 
@@ -177,8 +178,9 @@ class FrictionData:
         ----------
         fraction : float
             Fraction of samples in the validation set, in (0, 1).
-        seed : int or numpy.random.Generator, optional
-            Seed of the permutation; the same seed gives the same split.
+        seed : int, None or numpy.random.Generator, optional
+            Seed of the permutation (an integer >= 0; None: fresh entropy); the
+            same seed gives the same split.
 
         Returns
         -------
@@ -186,6 +188,8 @@ class FrictionData:
             Each holds at least 2 samples.
         """
         real("fraction", fraction, gt=0.0, lt=1.0)
+        if not isinstance(seed, np.random.Generator):
+            check_seed("seed", seed)
         n = len(self)
         n_val = int(round(fraction * n))
         if n_val < 2 or n - n_val < 2:

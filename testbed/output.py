@@ -12,6 +12,14 @@ folder already holds a run, and :func:`clear_outputs` removes exactly those
 files (``testbed run NAME --out DIR --force``), never anything else in the
 folder.  A folder written before manifests existed falls back to the names
 scenarios wrote then (:data:`LEGACY_OUTPUTS`).
+
+Interruption.  Inside :func:`interruptible` (the ``testbed`` command runs
+every scenario and study in it) SIGTERM is handled as SIGINT is: it raises
+:class:`Terminated` (a :class:`KeyboardInterrupt`), so every writer's
+cleanup runs.  While a file is being written through :func:`atomic_path`, a
+SIGINT or SIGTERM is held until the file is complete and in place (or its
+temporary removed), then raised: an interrupted run leaves complete files
+only, never a hidden temporary.
 """
 
 from __future__ import annotations
@@ -21,7 +29,10 @@ import fnmatch
 import json
 import math
 import os
+import signal
 import tempfile
+import threading
+import time
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
@@ -29,7 +40,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["new_run_dir", "atomic_path", "write_json", "write_npz", "save_figure", "to_jsonable",
-           "MANIFEST", "LEGACY_OUTPUTS", "recording", "previous_outputs", "clear_outputs"]
+           "MANIFEST", "LEGACY_OUTPUTS", "recording", "previous_outputs", "clear_outputs",
+           "interruptible", "Terminated", "SLOW_WRITE_ENV"]
 
 #: The list of the files a run wrote, beside them in its folder (JSON: ``files``, names).
 MANIFEST = "manifest.json"
@@ -44,7 +56,17 @@ _RECORDER = contextvars.ContextVar("testbed_run_outputs", default=None)
 
 
 def new_run_dir(name: str, out: str | os.PathLike | None = None) -> Path:
-    """The output folder: ``out`` if given (created), else a new ``runs/NAME-YYYYmmdd-HHMMSS``."""
+    """The output folder: ``out`` if given (created), else a new ``runs/NAME-YYYYmmdd-HHMMSS``.
+
+    ``name`` must be a non-empty str, ``out`` None, a str or a path (TypeError/ValueError
+    naming them otherwise).
+    """
+    if not isinstance(name, str) or not name:
+        raise (TypeError if not isinstance(name, str) else ValueError)(
+            f"name must be a non-empty str, got {name!r}")
+    if out is not None and not isinstance(out, (str, os.PathLike)):
+        raise TypeError(f"out must be a folder path (str or os.PathLike) or None, got {out!r} "
+                        f"({type(out).__name__})")
     if out is None:
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
         base = Path("runs") / f"{name}-{stamp}"
@@ -59,9 +81,108 @@ def new_run_dir(name: str, out: str | os.PathLike | None = None) -> Path:
 
 
 def _umask() -> int:
-    mask = os.umask(0)
+    """The process' umask (read from ``/proc/self/status`` where it can be: no change)."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+#: Test hook: seconds every :func:`atomic_path` block waits before its file is renamed
+#: into place (unset or 0: none), so that a test can send a signal while a file is being
+#: written.  Not for normal use.
+SLOW_WRITE_ENV = "TESTBED_SLOW_WRITE"
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (or another termination signal) received inside :func:`interruptible`.
+
+    A :class:`KeyboardInterrupt`, so that code which cleans up on Ctrl-C cleans
+    up on SIGTERM too.  ``signum`` is the signal's number.
+    """
+
+    def __init__(self, signum=signal.SIGTERM):
+        super().__init__(f"terminated by {signal.Signals(signum).name}")
+        self.signum = int(signum)
+
+
+_HOLD = threading.local()          # per thread: depth of atomic writes, a held signal
+
+
+def _holding() -> int:
+    return getattr(_HOLD, "depth", 0)
+
+
+def _raise_for(signum):
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise Terminated(signum)
+
+
+def _on_signal(signum, frame):
+    """The handler of :func:`interruptible`: raise now, or when the file being written is done."""
+    if _holding():
+        if getattr(_HOLD, "pending", None) is None:
+            _HOLD.pending = signum
+        return
+    _raise_for(signum)
+
+
+@contextmanager
+def _hold_signals():
+    """Hold the signals of :func:`interruptible` inside the block; raise a held one after it."""
+    _HOLD.depth = _holding() + 1
+    try:
+        yield
+    finally:
+        _HOLD.depth -= 1
+        if not _HOLD.depth:
+            pending, _HOLD.pending = getattr(_HOLD, "pending", None), None
+            if pending is not None:
+                _raise_for(pending)
+
+
+@contextmanager
+def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
+    """Inside the block, SIGTERM raises :class:`Terminated` as SIGINT raises KeyboardInterrupt.
+
+    Both are held while :func:`atomic_path` writes a file and raised once it
+    is complete (see the module docstring); the previous handlers are restored
+    on exit.  Outside the main thread (where Python cannot install handlers)
+    the block runs unchanged.
+
+    Parameters
+    ----------
+    signals : sequence of int
+        The signals handled (default SIGINT and SIGTERM).
+
+    Examples
+    --------
+    >>> import os, signal
+    >>> with interruptible():
+    ...     try:
+    ...         os.kill(os.getpid(), signal.SIGTERM)
+    ...         for _ in range(10 ** 6):
+    ...             pass
+    ...     except Terminated as exc:
+    ...         print(exc.signum == signal.SIGTERM)
+    True
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _on_signal) for s in signals}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
 
 
 @contextmanager
@@ -69,10 +190,11 @@ def atomic_path(path, suffix: str = ".tmp"):
     """Yield a temporary path beside ``path``; rename it into place if the block succeeds.
 
     The one place results are written: the temporary file is hidden
-    (``.NAME.XXXX``), made readable as the umask allows (``mkstemp`` alone
-    would leave it 0600), renamed over ``path`` atomically on success and
-    removed on any exception, so an interrupted write never leaves a
-    half-written result.
+    (``.NAME.XXXX``), created with the mode the umask gives (``0o666 &
+    ~umask``; ``mkstemp`` alone would leave it 0600), renamed over ``path``
+    atomically on success and removed on any exception, so an interrupted
+    write never leaves a half-written result.  Inside :func:`interruptible`,
+    SIGINT and SIGTERM are held until the file is in place (or removed).
 
     Examples
     --------
@@ -85,19 +207,23 @@ def atomic_path(path, suffix: str = ".tmp"):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
-    try:
-        os.chmod(tmp, 0o666 & ~_umask())
-        yield tmp
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    recorder = _RECORDER.get()
-    if recorder is not None:
-        recorder.add(path)
+    with _hold_signals():
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+        tmp = Path(tmp)
+        try:
+            os.close(fd)
+            os.chmod(tmp, 0o666 & ~_umask())
+            yield tmp
+            slow = os.environ.get(SLOW_WRITE_ENV)
+            if slow:
+                time.sleep(float(slow))
+            os.replace(tmp, path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        recorder = _RECORDER.get()
+        if recorder is not None:
+            recorder.add(path)
 
 
 class _Recorder:

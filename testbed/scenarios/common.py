@@ -4,14 +4,88 @@ from __future__ import annotations
 
 import argparse
 import contextvars
+import os
+import signal
 import sys
+import tempfile
 import time
 from numbers import Real
 
-from ..output import clear_outputs, new_run_dir, previous_outputs, recording, write_json
+from ..output import (clear_outputs, interruptible, new_run_dir, previous_outputs, recording,
+                      write_json)
 from ..validation import choice, integer, real
 
-__all__ = ["build_parser", "main_for", "scenario_main", "print_table", "TABLE_FORMATS"]
+__all__ = ["build_parser", "main_for", "scenario_main", "print_table", "TABLE_FORMATS",
+           "UsageError", "option", "report_usage_error", "interrupted_exit", "MIN_DURATION",
+           "MAX_DURATION"]
+
+#: s: the shortest ``--duration`` a scenario takes unless it sets its own ``MIN_DURATION``
+#: (10 control periods of the reference axes).
+MIN_DURATION = 0.01
+#: s: the longest ``--duration`` a scenario takes unless it sets its own ``MAX_DURATION``
+#: (the runs' arrays are kept in memory: 10 simulated minutes of 7 runs is ~1 GB).
+MAX_DURATION = 600.0
+
+
+class UsageError(SystemExit):
+    """A bad command-line value: exit status 2 (as argparse's usage errors), ``str()`` the message.
+
+    Raised by the option checks; :func:`main_for` and the ``testbed`` command
+    print it under the usage line (:func:`report_usage_error`).
+    """
+
+    def __init__(self, message):
+        super().__init__(str(message))
+        self.code = 2
+
+
+def option(check, *args, **kwargs):
+    """``check(*args, **kwargs)`` (a :mod:`testbed.validation` helper, or any function);
+    its TypeError/ValueError becomes a :class:`UsageError` with the same message.
+
+    Examples
+    --------
+    >>> option(real, "--ramp", 20.0, gt=0.0, unit="s")
+    20.0
+    >>> option(real, "--ramp", 0.0, gt=0.0, unit="s")
+    Traceback (most recent call last):
+    ...
+    testbed.scenarios.common.UsageError: --ramp must be > 0 s, got 0.0
+    """
+    try:
+        return check(*args, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+
+
+def report_usage_error(parser, exc) -> None:
+    """Print ``exc`` as argparse prints a usage error: the usage, then ``PROG: error: MESSAGE``."""
+    parser.print_usage(sys.stderr)
+    print(f"{parser.prog}: error: {exc}", file=sys.stderr, flush=True)
+
+
+def interrupted_exit(exc, what, folder=None) -> SystemExit:
+    """The exit of a run stopped by SIGINT/SIGTERM: one line on stderr; status 128 + signal.
+
+    Parameters
+    ----------
+    exc : KeyboardInterrupt
+        The interruption (:class:`testbed.output.Terminated` carries ``signum``).
+    what : str
+        The command, for the message (``"testbed run open-loop"``).
+    folder : path or None
+        The output folder (its files are complete: written atomically).
+
+    Returns
+    -------
+    SystemExit
+        With code 130 (SIGINT) or 143 (SIGTERM); raise it.
+    """
+    signum = int(getattr(exc, "signum", signal.SIGINT))
+    where = f"; the files in {folder} are complete" if folder is not None else ""
+    print(f"\n{what}: interrupted by {signal.Signals(signum).name}{where}", file=sys.stderr,
+          flush=True)
+    return SystemExit(128 + signum)
 
 #: ``--table`` choices: ``plain`` (aligned text) and ``markdown`` (the README's
 #: ``| --- | ---: |`` tables).
@@ -33,9 +107,12 @@ def build_parser(module) -> argparse.ArgumentParser:
     Returns
     -------
     argparse.ArgumentParser
-        ``--out``, ``--force``, ``--duration`` (s), ``--seed``,
-        ``--no-plots``, ``--table`` and the scenario's own options.
+        ``--out``, ``--force``, ``--duration`` (s, in [``MIN_DURATION``,
+        ``MAX_DURATION``]: the module's own, else :data:`MIN_DURATION`,
+        :data:`MAX_DURATION`), ``--seed``, ``--no-plots``, ``--table`` and the
+        scenario's own options.
     """
+    lo, hi = _duration_range(module)
     ap = argparse.ArgumentParser(prog=f"testbed run {module.NAME}",
                                  description=module.DESCRIPTION)
     ap.add_argument("--out", default=None,
@@ -45,7 +122,8 @@ def build_parser(module) -> argparse.ArgumentParser:
                     help="reuse an --out folder that holds a run: first remove the files that "
                          "run wrote (those listed in its manifest.json), nothing else")
     ap.add_argument("--duration", type=float, default=module.DEFAULT_DURATION,
-                    help=f"simulated duration per run, s (default {module.DEFAULT_DURATION:g})")
+                    help=f"simulated duration per run, s (default {module.DEFAULT_DURATION:g}); "
+                         f"{lo:g} to {hi:g} s")
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     ap.add_argument("--arrays", choices=("compact", "full"), default="compact",
@@ -59,16 +137,54 @@ def build_parser(module) -> argparse.ArgumentParser:
     return ap
 
 
+def _duration_range(module):
+    return (getattr(module, "MIN_DURATION", MIN_DURATION),
+            getattr(module, "MAX_DURATION", MAX_DURATION))
+
+
+def check_out(out):
+    """Refuse an ``--out`` that cannot be a folder of results (before anything is written).
+
+    An empty path, an existing file (or a path under one), a folder that
+    cannot be created or is not writable: :class:`UsageError` naming ``--out``.
+    None (a new folder under ``runs/``) passes.
+    """
+    if out is None:
+        return None
+    if not str(out).strip():
+        raise UsageError(f"--out must be a folder path, got {out!r}")
+    path = os.path.abspath(os.fspath(out))
+    probe = path
+    while not os.path.lexists(probe):            # the deepest part that exists
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    if not os.path.isdir(probe):
+        what = "the file" if probe == path else "a path under the file"
+        raise UsageError(f"--out must be a folder, got {what} {out}" + (
+            "" if probe == path else f" ({probe})"))
+    try:                                         # can a folder be made there?
+        os.rmdir(tempfile.mkdtemp(prefix=".testbed-probe-", dir=probe))
+    except OSError as exc:
+        where = "write into the folder" if probe == path else "create the folder"
+        raise UsageError(f"--out: cannot {where} {out} ({exc.strerror} in {probe})") from None
+    return out
+
+
 def _output_folder(name, out, force, resumable=False):
     """The run's folder (created); refuses one holding a run unless ``force`` (then clears it).
 
     A resumable scenario (a study) reuses a folder holding its own ``study.json``:
     the study engine resumes it (and refuses another study's folder).
     """
+    check_out(out)
     try:
         folder = new_run_dir(name, out)
     except (FileExistsError, NotADirectoryError):
-        raise SystemExit(f"--out must be a folder, got the file {out}") from None
+        raise UsageError(f"--out must be a folder, got the file {out}") from None
+    except OSError as exc:
+        raise UsageError(f"--out: cannot create the folder {out} ({exc.strerror})") from None
     if resumable and (folder / "study.json").is_file():
         if not force:
             return folder
@@ -77,7 +193,7 @@ def _output_folder(name, out, force, resumable=False):
     found = previous_outputs(folder)
     if found and not force:
         shown = ", ".join(found[:4]) + (f" and {len(found) - 4} more" if len(found) > 4 else "")
-        raise SystemExit(f"--out {folder} already holds a run ({shown}); pass --force to "
+        raise UsageError(f"--out {folder} already holds a run ({shown}); pass --force to "
                          f"replace it (removes only those files) or choose another folder")
     if found:
         clear_outputs(folder)
@@ -106,30 +222,53 @@ def main_for(module, argv=None) -> dict:
     dict
         The summary, with ``scenario`` and ``wall_time_s`` (s) added.
 
+    Every option is checked before anything is written: the common ones
+    here, the scenario's own by its ``check_args(args)`` if it has one
+    (raising :class:`UsageError`, or TypeError/ValueError naming the option).
+
+    SIGTERM stops the run as SIGINT does (:func:`testbed.output.interruptible`):
+    the files written so far are complete, the one being written is finished
+    first; exit status 130 (SIGINT) or 143 (SIGTERM) with one line on stderr.
+
     Raises
     ------
     SystemExit
-        A bad option value, naming the option; an ``--out`` folder holding a
-        run without ``--force``.
+        A bad option value (:class:`UsageError`, status 2: the usage and one
+        line naming the option, the value and the allowed range); an ``--out``
+        folder holding a run without ``--force``; an interruption (130, 143).
     """
     from .. import __version__
 
-    args = build_parser(module).parse_args(argv)
+    parser = build_parser(module)
+    args = parser.parse_args(argv)
+    lo, hi = _duration_range(module)
     try:
-        args.duration = real("--duration", args.duration, gt=0.0, unit="s")
-        integer("--seed", args.seed, ge=0)
-    except (TypeError, ValueError) as exc:
-        raise SystemExit(str(exc)) from None
-    args.out = _output_folder(module.NAME, args.out, args.force,
-                              getattr(module, "RESUMABLE", False))
+        option(real, "--duration", args.duration, gt=0.0, unit="s")
+        args.duration = option(real, "--duration", args.duration, ge=lo, le=hi, unit="s")
+        option(integer, "--seed", args.seed, ge=0)
+        check_out(args.out)
+        check = getattr(module, "check_args", None)
+        if check is not None:
+            option(check, args)
+        args.out = _output_folder(module.NAME, args.out, args.force,
+                                  getattr(module, "RESUMABLE", False))
+    except UsageError as exc:
+        report_usage_error(parser, exc)
+        raise
     t0 = time.perf_counter()
     token = _TABLE.set(args.table)
     try:
-        with recording(args.out, scenario=module.NAME, testbed_version=__version__):
-            summary = module.run(args)
-            summary.setdefault("scenario", module.NAME)
-            summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
-            write_json(args.out / "summary.json", summary)
+        with interruptible():
+            with recording(args.out, scenario=module.NAME, testbed_version=__version__):
+                summary = module.run(args)
+                summary.setdefault("scenario", module.NAME)
+                summary["wall_time_s"] = round(time.perf_counter() - t0, 2)
+                write_json(args.out / "summary.json", summary)
+    except UsageError as exc:
+        report_usage_error(parser, exc)
+        raise
+    except KeyboardInterrupt as exc:
+        raise interrupted_exit(exc, parser.prog, args.out) from None
     finally:
         _TABLE.reset(token)
     print(f"\nwrote {args.out}/summary.json ({summary['wall_time_s']:.1f} s wall)", file=sys.stderr)

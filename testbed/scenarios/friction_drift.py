@@ -46,7 +46,8 @@ from ..controllers import AdaptiveBackstepping
 from ..drift import FrictionDrift, lubricant_warming
 from ..output import save_figure, write_json
 from . import shared
-from .common import print_table, scenario_main
+from ..validation import real
+from .common import UsageError, option, print_table, scenario_main
 from .records import run_record
 from .shared import ScaledModel, log  # noqa: F401  (ScaledModel: the former name, re-exported)
 
@@ -66,20 +67,45 @@ FROZEN_GAMMA_FACTOR = 1e-12
 def add_arguments(parser):
     """Drift options: --fraction, --ramp, --ramp-start, --static, --every, --settle, --window."""
     parser.add_argument("--fraction", type=float, default=0.3,
-                        help="relative drop of fc and B (default 0.3)")
+                        help="relative drop of fc and B, in [0, 1) (default 0.3)")
     parser.add_argument("--ramp", type=float, default=20.0,
-                        help="length of the linear drop, s (default 20)")
+                        help="length of the linear drop, s, > 0 (default 20)")
     parser.add_argument("--ramp-start", type=float, default=5.0,
-                        help="time the drop starts, s (default 5: a cold phase first)")
+                        help="time the drop starts, s, >= 0 (default 5: a cold phase first)")
     parser.add_argument("--static", choices=("ratio", "difference"), default="ratio",
                         help="fs scales with fc (ratio, default) or keeps fs - fc (difference)")
     parser.add_argument("--every", type=float, default=0.01,
-                        help="friction-law update interval, s (default 0.01)")
+                        help="friction-law update interval, s: a whole multiple of the 1 ms "
+                             "control period (default 0.01)")
     parser.add_argument("--settle", type=float, default=2.0,
                         help="start of the metrics window, s (default 2: after the "
                              "start-up transient from x(0) = 0)")
     parser.add_argument("--window", type=float, default=2.0,
-                        help="window of the per-window ideal k, s (default 2)")
+                        help="window of the per-window ideal k, s, > 0 (default 2)")
+
+
+def check_args(args) -> None:
+    """Check the drift options before anything runs (:func:`testbed.scenarios.common.main_for`).
+
+    ``--fraction`` in [0, 1); ``--ramp`` > 0 s; ``--ramp-start``, ``--settle``
+    >= 0 s; ``--every`` > 0 s and a whole multiple of the control period;
+    ``--window`` > 0 s (all finite).
+
+    Raises
+    ------
+    testbed.scenarios.common.UsageError
+    """
+    option(real, "--fraction", args.fraction, ge=0.0, lt=1.0)
+    option(real, "--ramp", args.ramp, gt=0.0, unit="s")
+    option(real, "--ramp-start", args.ramp_start, ge=0.0, unit="s")
+    option(real, "--settle", args.settle, ge=0.0, unit="s")
+    option(real, "--window", args.window, gt=0.0, unit="s")
+    every = option(real, "--every", args.every, gt=0.0, unit="s")
+    T = float(shared.LINEAR.parameters["control_period"])
+    n = round(every / T)
+    if n < 1 or abs(n * T - every) > 1e-9 * every:
+        raise UsageError(f"--every must be a whole multiple of the control period {T:g} s, "
+                         f"got {args.every!r}")
 
 
 def pid_with_feedforward(study, model, B_fit, phi_calibrated):
@@ -166,9 +192,8 @@ def run(args) -> dict:
     study = shared.LINEAR
     out = args.out
     duration = float(args.duration)
+    check_args(args)
     settle = shared.settle_window(args.settle, duration)
-    if not args.window > 0:
-        raise SystemExit(f"--window must be > 0 s, got {args.window}")
 
     log(f"[{NAME}] cold identification: calibration + acquisition + fuzzy model")
     ident = shared.identify(study, seed=args.seed)
@@ -177,11 +202,8 @@ def run(args) -> dict:
         f"({ident['summary']['wall_time_s']:.1f} s wall)")
 
     cold = study.new_axis(args.seed).friction
-    try:
-        schedule = lubricant_warming(cold, args.fraction, args.ramp, start=args.ramp_start,
-                                     static=args.static)
-    except (TypeError, ValueError) as exc:
-        raise SystemExit(f"bad drift option: {exc}") from None
+    schedule = lubricant_warming(cold, args.fraction, args.ramp, start=args.ramp_start,
+                                 static=args.static)
 
     P = study.parameters
     h, phiN, mN = P["control_period"], P["force_constant_nominal"], P["mass_nominal"]

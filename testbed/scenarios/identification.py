@@ -43,8 +43,10 @@ from ..curves import model_curve
 from ..friction import FrictionSum
 from ..identification import chain
 from ..identification.chain import identification_sweep  # noqa: F401  (its former home)
+from ..identification.acquisition import acquisition_plan
 from ..output import save_figure, write_json, write_npz
-from .common import print_table, scenario_main
+from ..validation import integer, real
+from .common import UsageError, option, print_table, scenario_main
 
 NAME = "identification"
 DESCRIPTION = ("observer-based friction acquisition on a reference axis, static Stribeck fit "
@@ -76,7 +78,39 @@ def add_arguments(ap):
     ap.add_argument("--max-rules", type=int, default=4,
                     help="cap on the rules of each rule set (default 4 per direction)")
     ap.add_argument("--levels", type=int, default=20,
-                    help="speed levels per direction and pass of the sweep (default 20)")
+                    help="speed levels per direction and pass of the sweep, >= 2 (default 20)")
+
+
+def check_args(args) -> None:
+    """Check the options before anything runs (:func:`testbed.scenarios.common.main_for`).
+
+    ``--samples`` an integer >= 10, ``--outliers`` in [0, 0.5), ``--delta`` > 0
+    N (N m) if given, ``--max-rules`` >= 1, ``--levels`` >= 2; then the sweep
+    of ``--duration`` s with ``--levels`` levels must fit the axis
+    (:func:`testbed.identification.chain.identification_sweep`) and hold
+    ``--samples`` periods after the observer's warm-up
+    (:func:`testbed.identification.acquisition.acquisition_plan`).
+
+    Raises
+    ------
+    testbed.scenarios.common.UsageError
+    """
+    n = option(integer, "--samples", args.samples, ge=10)
+    option(real, "--outliers", args.outliers, ge=0.0, lt=0.5)
+    if args.delta is not None:
+        option(real, "--delta", args.delta, gt=0.0, unit="N (N m)")
+    option(integer, "--max-rules", args.max_rules, ge=1)
+    option(integer, "--levels", args.levels, ge=2)
+    cls, _ = AXES[args.axis]
+    axis = cls(seed=args.seed)
+    try:
+        sweep = chain.identification_sweep(axis, args.duration, args.levels)
+    except ValueError as exc:
+        raise UsageError(f"--duration/--levels: {exc}") from None
+    try:
+        acquisition_plan(axis, None, sweep, n, None, None)
+    except ValueError as exc:
+        raise UsageError(f"--samples {n}: {exc}") from None
 
 
 def true_static(law):
@@ -156,22 +190,12 @@ def run(args) -> dict:
         The summary (SI units: m, m/s, N or rad, rad/s, N m), written to
         ``summary.json`` by :func:`testbed.scenarios.common.main_for`.
     """
-    if args.samples < 10:
-        raise SystemExit(f"--samples must be >= 10, got {args.samples}")
-    if not 0.0 <= args.outliers < 0.5:
-        raise SystemExit(f"--outliers must be in [0, 0.5), got {args.outliers}")
-    if args.delta is not None and not args.delta > 0:
-        raise SystemExit(f"--delta must be > 0 (N), got {args.delta}")
-    if args.max_rules < 1:
-        raise SystemExit(f"--max-rules must be >= 1, got {args.max_rules}")
+    check_args(args)
     cls, units = AXES[args.axis]
     axis = cls(seed=args.seed)
-    try:
-        r = identify(axis, duration=args.duration, samples=args.samples,
-                     outliers=args.outliers, seed=args.seed, delta=args.delta,
-                     max_rules=args.max_rules, levels=args.levels)
-    except ValueError as exc:
-        raise SystemExit(str(exc)) from exc
+    r = identify(axis, duration=args.duration, samples=args.samples,
+                 outliers=args.outliers, seed=args.seed, delta=args.delta,
+                 max_rules=args.max_rules, levels=args.levels)
     ux, uv, uf = units
     uB = f"{uf} s/{ux}"
     fit, truth, model, data, cal = r["fit"], r["truth"], r["model"], r["data"], r["cal"]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from . import paper
 
 NAME = "linear-paper"
@@ -9,6 +11,7 @@ DESCRIPTION = ("reference stage: identification -> fuzzy model -> adaptive backs
 DEFAULT_DURATION = paper.DEFAULT_DURATION
 STUDY = paper.LINEAR
 add_arguments = paper.add_arguments
+check_args = functools.partial(paper.check_args, study=STUDY)
 run, main = paper.entry_points(STUDY, NAME, __name__)
 
 if __name__ == "__main__":

@@ -56,7 +56,8 @@ from ..fuzzy import build_fuzzy_model
 from ..identification import chain
 from ..output import save_figure, write_json
 from . import shared
-from .common import print_table, scenario_main
+from ..validation import integer, real
+from .common import UsageError, option, print_table, scenario_main
 from .records import run_record
 from .shared import log
 
@@ -82,13 +83,25 @@ def add_arguments(parser):
                         help="also run structure (29) (2m+1 parameters) for each fuzzy model")
 
 
+def check_args(args) -> None:
+    """Check ``--samples`` (integers in [10, 300], the identification's triples) and
+    ``--settle`` (finite, >= 0 s) before anything runs.
+
+    Raises
+    ------
+    testbed.scenarios.common.UsageError
+    """
+    _sizes(args.samples, chain.DEFAULT_SAMPLES)
+    option(real, "--settle", args.settle, ge=0.0, unit="s")
+
+
 def _sizes(text, available):
     try:
         out = tuple(int(x) for x in str(text).split(",") if x.strip())
     except ValueError:
-        raise SystemExit(f"--samples must be comma-separated integers, got {text!r}") from None
+        raise UsageError(f"--samples must be comma-separated integers, got {text!r}") from None
     if not out or not all(10 <= n <= available for n in out):
-        raise SystemExit(f"--samples must be integers in [10, {available}] (the identification's "
+        raise UsageError(f"--samples must be integers in [10, {available}] (the identification's "
                          f"triples), got {text!r}")
     return tuple(sorted(set(out)))
 
@@ -109,6 +122,8 @@ def nested_subsets(data, sizes, seed=0):
     dict
         n -> the first ``n`` triples of one seeded permutation (in time order).
     """
+    seed = integer("seed", seed, ge=0)
+    sizes = [integer(f"sizes[{j}]", n, ge=2, le=len(data)) for j, n in enumerate(sizes)]
     perm = np.random.default_rng(seed).permutation(len(data))
     return {int(n): data.subset(np.sort(perm[:int(n)])) for n in sizes}
 

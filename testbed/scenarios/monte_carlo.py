@@ -30,15 +30,18 @@ from __future__ import annotations
 
 import sys
 
-from ..studies.engine import run_study
-from ..studies.spec import StudySpec
-from .common import print_table, scenario_main
+from ..studies.engine import SchedulerError, check_folder, check_scheduler, run_study
+from ..studies.spec import MAX_PLANTS, StudySpec
+from ..validation import integer, real
+from .common import UsageError, option, print_table, scenario_main
 
 NAME = "monte-carlo"
 DESCRIPTION = ("robustness study: 256 stages differing from the nameplate (mass, force "
                "constant, friction, ripple, encoder), each identified, 5 controllers (Dask)")
 DEFAULT_DURATION = 40.0
 DEFAULT_SETTLE = 10.0
+#: s: the longest --duration (the study keeps no arrays, only its metrics)
+MAX_DURATION = 3600.0
 RESUMABLE = True
 
 #: The preset population (SI: kg, N/A, N, N s/m, N/m, m).
@@ -59,7 +62,8 @@ ENTRY = 2.0
 
 def add_arguments(ap):
     """Options: --plants, --settle, --workers, --scheduler, --plants-per-task, --entry."""
-    ap.add_argument("--plants", type=int, default=256, help="number of plants (default 256)")
+    ap.add_argument("--plants", type=int, default=256,
+                    help=f"number of plants, in [1, {MAX_PLANTS}] (default 256)")
     ap.add_argument("--settle", type=float, default=DEFAULT_SETTLE,
                     help=f"start of the metrics window, s (default {DEFAULT_SETTLE:g}; half the "
                          f"duration if that is shorter)")
@@ -76,14 +80,40 @@ def add_arguments(ap):
                          f"start)")
 
 
-def spec_for(args) -> StudySpec:
-    """The preset's spec with the command-line choices."""
+def check_args(args) -> None:
+    """Check the options before anything runs (:func:`testbed.scenarios.common.main_for`).
+
+    ``--plants`` in [1, :data:`testbed.studies.spec.MAX_PLANTS`],
+    ``--plants-per-task`` >= 1, ``--workers`` >= 0, ``--settle`` and
+    ``--entry`` finite and >= 0 s, ``--scheduler`` an address
+    (:func:`testbed.studies.engine.check_scheduler`).
+
+    Raises
+    ------
+    testbed.scenarios.common.UsageError
+    """
+    option(integer, "--plants", args.plants, ge=1)
+    option(integer, "--plants", args.plants, ge=1, le=MAX_PLANTS)
+    option(integer, "--plants-per-task", args.plants_per_task, ge=1)
+    if args.workers is not None:
+        option(integer, "--workers", args.workers, ge=0)
+    option(real, "--settle", args.settle, ge=0.0, unit="s")
+    option(real, "--entry", args.entry, ge=0.0, unit="s")
+    option(check_scheduler, "--scheduler", args.scheduler)
+    if args.out is not None:
+        option(check_folder, spec_for(args, note=False), args.out, "--out")
+
+
+def spec_for(args, note=True) -> StudySpec:
+    """The preset's spec with the command-line choices (``note``: say so when the metrics
+    window is moved to half the duration)."""
     duration = float(args.duration)
     settle = float(args.settle)
     if settle >= duration:
         settle = 0.5 * duration
-        print(f"monte-carlo: --duration {duration:g} s is not longer than --settle; the "
-              f"metrics window starts at half the duration, {settle:g} s", file=sys.stderr)
+        if note:
+            print(f"monte-carlo: --duration {duration:g} s is not longer than --settle; the "
+                  f"metrics window starts at half the duration, {settle:g} s", file=sys.stderr)
     return StudySpec.from_dict({
         "name": NAME, "axis": "linear", "plants": args.plants, "seed": args.seed,
         "duration": duration, "settle": settle, "plants_per_task": args.plants_per_task,
@@ -133,9 +163,13 @@ def print_summary(summary):
 
 def run(args) -> dict:
     """Run (or resume) the preset study into ``args.out``; print its table; return the summary."""
+    check_args(args)
     spec = spec_for(args)
-    summary = run_study(spec, args.out, workers=args.workers, scheduler=args.scheduler,
-                        plots=not args.no_plots)
+    try:
+        summary = run_study(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                            plots=not args.no_plots)
+    except SchedulerError as exc:
+        raise UsageError(f"--scheduler: {exc}") from None
     print(f"\n{NAME}: {summary['plants']} plants, {spec.duration:g} s each, metrics after "
           f"{spec.settle:g} s, reference entered from rest over {spec.reference['entry']:g} s")
     print_summary(summary)

@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import plant
 from ..output import save_figure, write_npz
+from ..validation import nonnegative, real
 from .common import print_table, scenario_main
 
 NAME = "open-loop"
@@ -44,7 +45,7 @@ def simulate_open_loop(axis, amplitude, frequency, duration):
     frequency : float
         Hz.
     duration : float
-        s; ``round(duration / control_period)`` periods.
+        s, at least one control period; ``round(duration / control_period)`` periods.
 
     Returns
     -------
@@ -53,6 +54,9 @@ def simulate_open_loop(axis, amplitude, frequency, duration):
         ``x_meas`` (m or rad, true and encoder), ``v``, ``v_est`` (m/s or
         rad/s, true and estimated), ``friction`` (N or N m).
     """
+    amplitude = real("amplitude", amplitude, unit="A")
+    frequency = nonnegative("frequency", frequency, "Hz")
+    duration = real("duration", duration, ge=axis.control_period, unit="s (one control period)")
     n = int(round(duration / axis.control_period))
     out = {k: np.empty(n) for k in ("t", "current", "x", "v", "x_meas", "v_est", "friction")}
     axis.reset()

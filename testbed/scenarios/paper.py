@@ -66,13 +66,15 @@ from ..studies.controllers import LEAK_RATE_B, ControllerContext, describe, make
 from ..studies.plants import build_axis
 from ..trajectories import EntryFromRest
 from ..progress import bar as progress_bar
-from .common import print_table, scenario_main
-from .options import plant_overrides, user_controllers
+from ..validation import real
+from .common import UsageError, option, print_table, scenario_main
+from .options import check_plant_arguments, plant_overrides, user_controllers
 from .records import run_record, short_runs
 from .shared import LINEAR, ROTARY, AxisStudy, identify, log, settle_window
 
 __all__ = ["AxisStudy", "LINEAR", "ROTARY", "add_arguments", "identify", "backstepping_bandwidth",
-           "make_controllers", "run_study", "entry_points", "RUN_ORDER", "format_parameters"]
+           "make_controllers", "run_study", "entry_points", "RUN_ORDER", "format_parameters",
+           "check_args"]
 
 DEFAULT_DURATION = 40.0
 DEFAULT_SETTLE = 10.0
@@ -97,6 +99,22 @@ def add_arguments(parser):
                              "against x_d(0) = 0.28 m (1.06 rad)")
     from .options import add_plant_arguments
     add_plant_arguments(parser)
+
+
+def check_args(args, study: AxisStudy = None) -> None:
+    """Check the study's options before anything runs (:func:`testbed.scenarios.common.main_for`).
+
+    ``--settle`` and ``--entry`` finite and >= 0 s; ``--plant``, ``--set`` and
+    ``--controller`` as :func:`testbed.scenarios.options.check_plant_arguments`
+    says (on the axis kind of ``study``; None: linear).
+
+    Raises
+    ------
+    testbed.scenarios.common.UsageError
+    """
+    option(real, "--settle", getattr(args, "settle", DEFAULT_SETTLE), ge=0.0, unit="s")
+    option(real, "--entry", getattr(args, "entry", 0.0), ge=0.0, unit="s")
+    check_plant_arguments(args, "linear" if study is None else study.kind)
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -218,7 +236,12 @@ def run_study(study: AxisStudy, args, scenario: str, *, which=RUN_ORDER):
     fc_hz = ctx.pid_crossover_hz()
     ctrls = {name: (make_controller(name, ctx), describe(name)) for name in which}
     for name, factory in users:
-        ctrls[name] = (make_controller(name, ctx, factory=factory), describe(name, factory))
+        try:
+            ctrl = make_controller(name, ctx, factory=factory)
+        except Exception as exc:              # the user's code: a bad --controller
+            raise UsageError(f"--controller {name}={factory}: the factory failed: "
+                             f"{type(exc).__name__}: {exc}") from None
+        ctrls[name] = (ctrl, describe(name, factory))
     which = tuple(ctrls)
     runs, recs = {}, {}
     t_runs = time.perf_counter()

@@ -25,6 +25,7 @@ from ..identification import chain
 from ..parameters import LINEAR_STAGE, PAPER_SINE_LINEAR, PAPER_SINE_ROTARY, ROTARY_AXIS
 from ..simulate import simulate
 from ..trajectories import Sine
+from ..validation import real
 
 __all__ = ["AxisStudy", "LINEAR", "ROTARY", "identify", "backstepping_bandwidth",
            "backstepping_options", "ScaledModel", "design_pid", "settle_window",
@@ -109,7 +110,8 @@ def settle_window(settle, duration):
     Parameters
     ----------
     settle : float
-        Requested start, s, >= 0 (else ``SystemExit`` naming ``--settle``).
+        Requested start, s, finite and >= 0 (else a usage error,
+        :class:`testbed.scenarios.common.UsageError`, naming ``--settle``).
     duration : float
         Run length, s.
 
@@ -118,9 +120,9 @@ def settle_window(settle, duration):
     float
         s.
     """
-    settle = float(settle)
-    if not 0.0 <= settle:
-        raise SystemExit(f"--settle must be >= 0 s, got {settle}")
+    from .common import option
+
+    settle = option(real, "--settle", settle, ge=0.0, unit="s")
     return settle if settle < duration else 0.5 * duration
 
 

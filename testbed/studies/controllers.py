@@ -29,6 +29,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import parameters as P
+from .. import validation as V
 from ..controllers import PID, AdaptiveBackstepping, backstepping_bandwidth
 from ..controllers.base import ScaledModel
 from ..trajectories import Sine
@@ -89,6 +90,7 @@ class ControllerContext:
     @classmethod
     def nominal(cls, kind, reference=None, **changes) -> "ControllerContext":
         """The context of the reference plant of ``kind`` with no identification yet."""
+        V.choice("kind", kind, ("linear", "rotary"))
         d = P.LINEAR_STAGE if kind == "linear" else P.ROTARY_AXIS
         sine = P.PAPER_SINE_LINEAR if kind == "linear" else P.PAPER_SINE_ROTARY
         k1, k2, ta = PAPER_GAINS[kind]

@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -34,9 +35,56 @@ from .. import validation as V
 from ..output import write_json
 from .spec import StudySpec, load_spec
 
-__all__ = ["run_study", "task_plan", "TASKS_DIR"]
+__all__ = ["run_study", "task_plan", "TASKS_DIR", "check_scheduler", "SchedulerError"]
 
 TASKS_DIR = "tasks"
+
+#: A scheduler address: ``[scheme://]host[:port]`` (host a name, an IPv4 or a bracketed IPv6).
+_ADDRESS = re.compile(r"^(?:[a-z][a-z0-9+.-]*://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)"
+                      r"(?::\d{1,5})?$")
+
+
+class SchedulerError(ConnectionError):
+    """The Dask scheduler given (``scheduler=``, ``--scheduler``) cannot be reached."""
+
+
+def check_scheduler(name, address):
+    """``address`` if it reads as a Dask scheduler address (``tcp://host:8786``), or None.
+
+    Parameters
+    ----------
+    name : str
+        The parameter as the user wrote it (``"scheduler"``, ``"--scheduler"``).
+    address : str or None
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    TypeError
+        Not a str (or None).
+    ValueError
+        Not of the form ``[scheme://]host[:port]``.
+
+    Examples
+    --------
+    >>> check_scheduler("scheduler", "tcp://10.0.0.5:8786")
+    'tcp://10.0.0.5:8786'
+    >>> check_scheduler("--scheduler", "::")
+    Traceback (most recent call last):
+    ...
+    ValueError: --scheduler must be an address such as tcp://host:8786, got '::'
+    """
+    if address is None:
+        return None
+    if not isinstance(address, str):
+        raise TypeError(f"{name} must be an address such as tcp://host:8786 (a str) or None, "
+                        f"got {address!r} ({type(address).__name__})")
+    if not _ADDRESS.match(address.strip()):
+        raise ValueError(f"{name} must be an address such as tcp://host:8786, got {address!r}")
+    return address.strip()
 
 
 def task_plan(spec: StudySpec) -> list:
@@ -44,6 +92,36 @@ def task_plan(spec: StudySpec) -> list:
     n = spec.plants * spec.make_population().combinations()
     k = spec.plants_per_task
     return [list(range(s, min(s + k, n))) for s in range(0, n, k)]
+
+
+def check_folder(spec: StudySpec, out, name="out"):
+    """Refuse a folder ``out`` that holds another study (its ``study.json``'s fingerprint).
+
+    Parameters
+    ----------
+    spec : StudySpec
+    out : path
+    name : str
+        The folder's parameter as the user wrote it (``"out"``, ``"--out"``).
+
+    Raises
+    ------
+    ValueError
+        ``out`` holds another study, or an unreadable ``study.json``.
+    """
+    meta = Path(out) / "study.json"
+    if not meta.is_file():
+        return
+    try:
+        old = json.loads(meta.read_text())
+        other = old.get("fingerprint")
+    except (OSError, ValueError, AttributeError):
+        raise ValueError(f"{name} {out} holds an unreadable study.json: choose a new folder "
+                         f"(or --force)") from None
+    fp = spec.fingerprint()
+    if other != fp:
+        raise ValueError(f"{name} {out} holds another study (fingerprint {other}, this one "
+                         f"{fp}): choose a new folder")
 
 
 def _task_path(out: Path, i: int) -> Path:
@@ -90,7 +168,8 @@ def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=No
         0: run the tasks in this process.
     scheduler : str or None
         Address of a running Dask scheduler (``tcp://host:8786``); default
-        ``DASK_SCHEDULER_ADDRESS`` if set.  Overrides ``workers``.
+        ``DASK_SCHEDULER_ADDRESS`` if set.  Overrides ``workers``.  One that
+        cannot be reached raises :class:`SchedulerError`.
     retries : int
         Times a task lost with its worker is resubmitted.
     progress : bool or None
@@ -109,20 +188,20 @@ def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=No
     monte-carlo`` do).
     """
     spec = load_spec(spec)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     workers = V.integer("workers", workers, ge=0, allow_none=True)
     retries = V.integer("retries", retries, ge=0)
-    scheduler = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS") or None
+    if scheduler is not None:
+        scheduler = check_scheduler("scheduler", scheduler)
+    else:
+        scheduler = check_scheduler("DASK_SCHEDULER_ADDRESS",
+                                    os.environ.get("DASK_SCHEDULER_ADDRESS") or None)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     if task_fn is None:
         from .task import run_task as task_fn
     fp = spec.fingerprint()
     meta = out / "study.json"
-    if meta.is_file():
-        old = json.loads(meta.read_text())
-        if old.get("fingerprint") != fp:
-            raise ValueError(f"{out} holds another study (fingerprint {old.get('fingerprint')}, "
-                             f"this one {fp}): choose a new --out")
+    check_folder(spec, out)
     write_json(meta, {"fingerprint": fp, "spec": spec.to_dict()})
     plan = task_plan(spec)
     done = {}
@@ -165,7 +244,11 @@ def _run_dask(todo, plan, spec_dict, task_fn, save, workers, scheduler, retries,
 
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler)
+        except OSError as exc:
+            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: "
+                                 f"{exc}") from None
     else:
         n = workers or os.cpu_count() or 1
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,

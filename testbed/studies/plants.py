@@ -24,8 +24,11 @@ import numpy as np
 from .. import parameters as P
 from ..friction import LuGre, Ripple
 from ..plant import LinearStage, RotaryAxis
+from ..validation import choice, integer
+from .population import LIMITS, check_parameter, unit_of  # noqa: F401  (re-exported)
 
-__all__ = ["build_axis", "plant_seed", "AXIS_KEYS", "FRICTION_KEYS"]
+__all__ = ["build_axis", "plant_seed", "AXIS_KEYS", "FRICTION_KEYS", "LIMITS", "unit_of",
+           "check_parameter"]
 
 AXIS_KEYS = ("mass", "force_constant", "current_limit", "encoder_resolution", "noise",
              "timestep", "control_period")
@@ -33,7 +36,12 @@ FRICTION_KEYS = ("fc", "fs", "vs", "B", "sigma0", "sigma1", "ripple_scale")
 
 
 def plant_seed(study_seed: int, plant: int) -> int:
-    """The seed of plant ``plant`` of a study (its noise and its identification's sampling)."""
+    """The seed of plant ``plant`` of a study (its noise and its identification's sampling).
+
+    Both are integers >= 0 (TypeError/ValueError naming them otherwise).
+    """
+    study_seed = integer("study_seed", study_seed, ge=0)
+    plant = integer("plant", plant, ge=0)
     return int(np.random.SeedSequence([study_seed, plant, 1]).generate_state(1)[0])
 
 
@@ -50,6 +58,7 @@ def build_axis(kind, params=None, seed=None, **extra):
     **extra
         Further :class:`testbed.Axis` overrides (``lane``, ...).
     """
+    choice("kind", kind, ("linear", "rotary"))
     params = dict(params or {})
     unknown = set(params) - set(AXIS_KEYS) - set(FRICTION_KEYS)
     if unknown:

@@ -11,6 +11,12 @@ A population is a mapping ``parameter -> rule``.  A rule is
 * ``{"dist": "loguniform", "low": a, "high": b}`` or ``{"dist": "loguniform",
   "factor": f}`` (nominal / f to nominal * f).
 
+Every value a rule can give must lie in the parameter's range
+(:data:`LIMITS`: ``mass > 0``, ``fc >= 0``, ...): fixed values, grid points
+and the bounds of a distribution are checked (``population.mass.low must be
+> 0 kg, got -1.0``); a normal rule is truncated to the range unless its own
+``low``/``high`` are tighter.
+
 Plant ``i`` draws its random values from ``default_rng([seed, i])``: a
 plant's parameters depend only on the study seed and its index, never on
 how the plants are split into tasks or over workers.
@@ -35,7 +41,7 @@ import numpy as np
 
 from .. import validation as V
 
-__all__ = ["Population", "PARAMETERS"]
+__all__ = ["Population", "PARAMETERS", "LIMITS", "unit_of", "check_parameter"]
 
 #: The plant parameters a population may vary, with their units (linear; rotary in rad, N m).
 PARAMETERS = {
@@ -55,6 +61,70 @@ PARAMETERS = {
 
 _DISTS = ("uniform", "normal", "loguniform")
 
+#: The allowed range of each plant parameter: ``name -> (bounds, linear unit, rotary unit,
+#: None allowed)``.  None means unlimited (``current_limit``), exact (``encoder_resolution``)
+#: or noiseless (``noise``).  ``control_period`` is capped at 5 ms: the identification's
+#: velocity loop (20 Hz) needs a control rate of at least ten times that.  The axis refuses
+#: what only fails in combination (a ``timestep`` longer than the period, a tiny ``vs``).
+LIMITS = {
+    "mass": ({"gt": 0.0}, "kg", "kg m^2", False),
+    "force_constant": ({"gt": 0.0}, "N/A", "N m/A", False),
+    "current_limit": ({"gt": 0.0}, "A", "A", True),
+    "encoder_resolution": ({"gt": 0.0}, "m", "rad", True),
+    "noise": ({"ge": 0.0}, "m", "rad", True),
+    "fc": ({"ge": 0.0}, "N", "N m", False),
+    "fs": ({"ge": 0.0}, "N", "N m", False),
+    "vs": ({"gt": 0.0}, "m/s", "rad/s", False),
+    "B": ({"ge": 0.0}, "N s/m", "N m s/rad", False),
+    "sigma0": ({"gt": 0.0}, "N/m", "N m/rad", False),
+    "sigma1": ({"ge": 0.0}, "N s/m", "N m s/rad", False),
+    "ripple_scale": ({"ge": 0.0}, "", "", False),
+    "timestep": ({"gt": 0.0}, "s", "s", False),
+    "control_period": ({"gt": 0.0, "le": 0.005}, "s", "s", False),
+}
+
+
+def unit_of(key, kind="linear") -> str:
+    """The unit of the plant parameter ``key`` on an axis of ``kind`` (``""``: none)."""
+    return LIMITS[key][1 if kind != "rotary" else 2] if key in LIMITS else ""
+
+
+def check_parameter(where, key, value, kind="linear"):
+    """``value`` as a float (or None where allowed) if it is in ``key``'s range (:data:`LIMITS`).
+
+    Parameters
+    ----------
+    where : str
+        The parameter as the user wrote it (``"plant.mass"``, ``"--set mass"``).
+    key : str
+        The plant parameter.
+    value : object
+    kind : {"linear", "rotary"}
+        For the unit in the message.
+
+    Returns
+    -------
+    float or None
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming ``where``, the range and the value.
+
+    Examples
+    --------
+    >>> check_parameter("plant.mass", "mass", 3)
+    3.0
+    >>> check_parameter("plant.mass", "mass", -1, "rotary")
+    Traceback (most recent call last):
+    ...
+    ValueError: plant.mass must be > 0 kg m^2, got -1
+    """
+    if key not in LIMITS:
+        raise ValueError(f"{where}: unknown plant parameter; allowed: {', '.join(LIMITS)}")
+    bounds, _, _, none_ok = LIMITS[key]
+    return V.real(where, value, unit=unit_of(key, kind), allow_none=none_ok, **bounds)
+
 
 class Population:
     """The rules of a plant population (see the module docstring).
@@ -66,11 +136,19 @@ class Population:
     nominal : mapping
         Nominal values, for the relative forms (``relative``, ``relative_sd``,
         ``factor``).
+    kind : {"linear", "rotary"}, optional
+        The axis kind (the units in the messages).
+
+    Raises
+    ------
+    TypeError, ValueError
+        A bad rule, naming its key path (``population.mass.low``).
     """
 
-    def __init__(self, rules, nominal):
+    def __init__(self, rules, nominal, kind="linear"):
         if not isinstance(rules, dict):
             raise TypeError(f"population must be a table of parameter -> rule, got {rules!r}")
+        self.kind = kind
         self.nominal = dict(nominal)
         self.fixed, self.grids, self.random = {}, {}, {}
         for name, rule in rules.items():
@@ -79,18 +157,26 @@ class Population:
                 raise ValueError(f"{where}: unknown plant parameter; allowed: "
                                  f"{', '.join(PARAMETERS)}")
             if V.is_number(rule):
-                self.fixed[name] = V.real(where, rule)
+                self.fixed[name] = self._check(where, name, rule)
             elif isinstance(rule, dict) and "grid" in rule:
                 extra = set(rule) - {"grid"}
                 if extra:
                     raise ValueError(f"{where}: a grid takes only 'grid', got {sorted(extra)}")
-                self.grids[name] = tuple(float(v) for v in V.vector(f"{where}.grid",
-                                                                     rule["grid"], min_size=1))
+                grid = V.vector(f"{where}.grid", rule["grid"], min_size=1)
+                self.grids[name] = tuple(self._check(f"{where}.grid[{j}]", name, float(v))
+                                         for j, v in enumerate(grid))
             elif isinstance(rule, dict) and "dist" in rule:
                 self.random[name] = self._check_dist(where, name, rule)
             else:
                 raise TypeError(f"{where} must be a number, {{grid = [...]}} or "
                                 f"{{dist = 'uniform'|'normal'|'loguniform', ...}}, got {rule!r}")
+
+    def _check(self, where, name, value):
+        """``value`` in the range of parameter ``name`` (:data:`LIMITS`), named ``where``."""
+        out = check_parameter(where, name, value, self.kind)
+        if out is None:
+            raise TypeError(f"{where} must be a number, got None")
+        return out
 
     def _nominal(self, where, name):
         if name not in self.nominal:
@@ -108,8 +194,10 @@ class Population:
                 out["low"], out["high"] = nom * (1.0 - r), nom * (1.0 + r)
                 allowed = {"relative"}
             else:
-                out["low"] = V.real(f"{where}.low", rule.get("low"))
-                out["high"] = V.real(f"{where}.high", rule.get("high"), ge=out["low"])
+                out["low"] = self._check(f"{where}.low", name, rule.get("low"))
+                out["high"] = V.real(f"{where}.high", rule.get("high"), ge=out["low"],
+                                     unit=unit_of(name, self.kind))
+                self._check(f"{where}.high", name, out["high"])
                 allowed = {"low", "high"}
         elif dist == "loguniform":
             if "factor" in rule:
@@ -118,22 +206,34 @@ class Population:
                 out["low"], out["high"] = nom / f, nom * f
                 allowed = {"factor"}
             else:
-                out["low"] = V.real(f"{where}.low", rule.get("low"), gt=0.0)
-                out["high"] = V.real(f"{where}.high", rule.get("high"), ge=out["low"])
+                out["low"] = V.real(f"{where}.low", rule.get("low"), gt=0.0,
+                                    unit=unit_of(name, self.kind))
+                self._check(f"{where}.low", name, out["low"])
+                out["high"] = V.real(f"{where}.high", rule.get("high"), ge=out["low"],
+                                     unit=unit_of(name, self.kind))
+                self._check(f"{where}.high", name, out["high"])
                 allowed = {"low", "high"}
         else:
+            unit = unit_of(name, self.kind)
             if "relative_sd" in rule:
                 nom = self._nominal(where, name)
-                out["mean"] = float(rule.get("mean", nom))
+                out["mean"] = self._check(f"{where}.mean", name, rule.get("mean", nom))
                 out["sd"] = nom * V.real(f"{where}.relative_sd", rule["relative_sd"], ge=0.0)
                 allowed = {"mean", "relative_sd", "low", "high"}
             else:
-                out["mean"] = V.real(f"{where}.mean", rule.get("mean"))
-                out["sd"] = V.real(f"{where}.sd", rule.get("sd"), ge=0.0)
+                out["mean"] = self._check(f"{where}.mean", name, rule.get("mean"))
+                out["sd"] = V.real(f"{where}.sd", rule.get("sd"), ge=0.0, unit=unit)
                 allowed = {"mean", "sd", "low", "high"}
-            out["low"] = V.real(f"{where}.low", rule.get("low", -math.inf), finite=False)
-            out["high"] = V.real(f"{where}.high", rule.get("high", math.inf), finite=False,
-                                 ge=out["low"])
+            bounds = LIMITS[name][0]
+            lo = bounds.get("gt", bounds.get("ge", -math.inf))
+            hi = bounds.get("le", math.inf)
+            out["low"] = V.real(f"{where}.low", rule.get("low", lo), finite=False, unit=unit)
+            if "low" in rule:
+                self._check(f"{where}.low", name, out["low"])
+            out["high"] = V.real(f"{where}.high", rule.get("high", hi), finite=False,
+                                 ge=out["low"], unit=unit)
+            if "high" in rule and math.isfinite(out["high"]):
+                self._check(f"{where}.high", name, out["high"])
             if not out["low"] <= out["mean"] <= out["high"]:
                 raise ValueError(f"{where}: mean {out['mean']:g} must lie within "
                                  f"[{out['low']:g}, {out['high']:g}]")

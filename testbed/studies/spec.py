@@ -35,21 +35,37 @@ Example (every key but ``controllers`` has a default)::
 What a controller is told comes from the nominal values (the reference
 plant's ``mass_nominal``, ``force_constant_nominal``), never from the sampled
 truth; see :class:`testbed.studies.controllers.ControllerContext`.
+
+Ranges: ``plants`` in [1, :data:`MAX_PLANTS`] per grid point, ``duration``
+in [0.01, :data:`MAX_DURATION`] s, ``settle`` in [0, duration) s, each
+``[plant]`` value in its range (:data:`testbed.studies.population.LIMITS`),
+``name`` a text usable in a folder name (no ``/``, not starting with
+``.``); a ``factory`` must import and be callable when the spec is read.
+Every refusal is a ValueError or TypeError naming the key path
+(``plant.mass``, ``population.fc.low``, ``controllers[2].factory``).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
 import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .. import parameters as P
 from .. import validation as V
-from .population import Population
+from .population import Population, check_parameter
 
-__all__ = ["StudySpec", "load_spec", "ControllerSpec", "read_toml"]
+__all__ = ["StudySpec", "load_spec", "ControllerSpec", "read_toml", "MAX_PLANTS", "MAX_DURATION"]
+
+#: The most plants per grid point a spec may ask for (the plan of tasks is kept in memory).
+MAX_PLANTS = 100_000
+#: s: the longest closed-loop run of a study.
+MAX_DURATION = 3600.0
+#: s: the shortest closed-loop run of a study (10 control periods of the reference axes).
+MIN_DURATION = 0.01
 
 _KEYS = {"name", "axis", "plants", "seed", "duration", "settle", "plants_per_task", "baseline",
          "reference", "plant", "population", "controllers", "max_error"}
@@ -101,7 +117,8 @@ class StudySpec:
         return out
 
     def make_population(self) -> Population:
-        return Population(self.population, self.nominal())
+        """The :class:`~testbed.studies.population.Population` of the spec's rules."""
+        return Population(self.population, self.nominal(), kind=self.axis)
 
     def to_dict(self) -> dict:
         """The canonical dict (loads back with :meth:`from_dict`)."""
@@ -127,13 +144,15 @@ class StudySpec:
             raise ValueError(f"unknown study keys {sorted(unknown)}; allowed: {sorted(_KEYS)}")
         axis = V.choice("axis", d.get("axis", "linear"), ("linear", "rotary"))
         plants = V.integer("plants", d.get("plants", 16), ge=1)
+        plants = V.integer("plants", plants, ge=1, le=MAX_PLANTS)
         seed = V.integer("seed", d.get("seed", 0), ge=0)
-        duration = V.positive("duration", d.get("duration", 40.0), "s")
+        duration = V.real("duration", d.get("duration", 40.0), ge=MIN_DURATION,
+                          le=MAX_DURATION, unit="s")
         settle = V.real("settle", d.get("settle", min(10.0, 0.5 * duration)), ge=0.0,
                         lt=duration, unit="s (< duration)")
         ppt = V.integer("plants_per_task", d.get("plants_per_task", 32), ge=1)
         table = P.PAPER_SINE_LINEAR if axis == "linear" else P.PAPER_SINE_ROTARY
-        ref = dict(d.get("reference", {}))
+        ref = _table("reference", d.get("reference", {}))
         unknown = set(ref) - {"amplitude", "omega", "phase", "entry"}
         if unknown:
             raise ValueError(f"unknown reference keys {sorted(unknown)}; allowed: amplitude, "
@@ -144,15 +163,16 @@ class StudySpec:
             "phase": V.real("reference.phase", ref.get("phase", table[2])),
             "entry": V.nonnegative("reference.entry", ref.get("entry", 2.0), "s"),
         }
-        plant = dict(d.get("plant", {}))
+        plant = _table("plant", d.get("plant", {}))
         unknown = set(plant) - _PLANT_KEYS
         if unknown:
             raise ValueError(f"unknown plant keys {sorted(unknown)}; allowed: "
                              f"{sorted(_PLANT_KEYS)}")
         for k, val in plant.items():
-            plant[k] = None if val is None and k in ("current_limit", "encoder_resolution") \
-                else V.real(f"plant.{k}", val)
+            plant[k] = check_parameter(f"plant.{k}", k, val, axis)
         ctrls = d.get("controllers")
+        if ctrls is not None and not isinstance(ctrls, (list, tuple)):
+            raise TypeError(f"controllers must be a list of controllers, got {V._show(ctrls)}")
         if not ctrls:
             raise ValueError("controllers must list at least one controller (a built-in name "
                              "or {name, factory = 'module:function', options})")
@@ -167,12 +187,25 @@ class StudySpec:
                              f"got {baseline!r}")
         amp = abs(reference["amplitude"])
         max_error = V.positive("max_error", d.get("max_error", 4.0 * max(amp, 1e-3)), "m (rad)")
+        name = d.get("name", "study")
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a text (str), got {V._show(name)}")
+        if not name.strip() or "/" in name or "\\" in name or name.startswith("."):
+            raise ValueError(f"name must be a non-empty text without '/' or '\\' that does not "
+                             f"start with '.' (it names the output folder), got {name!r}")
         spec = cls(axis=axis, plants=plants, seed=seed, duration=duration, settle=settle,
                    plants_per_task=ppt, baseline=baseline, reference=reference, plant=plant,
-                   population=dict(d.get("population", {})), controllers=controllers,
-                   max_error=max_error, name=str(d.get("name", "study")))
+                   population=_table("population", d.get("population", {})),
+                   controllers=controllers, max_error=max_error, name=name)
         spec.make_population()                  # validates the population rules
         return spec
+
+
+def _table(key, value) -> dict:
+    """A copy of the spec's table ``key``; TypeError naming it if it is not one."""
+    if not isinstance(value, dict):
+        raise TypeError(f"{key} must be a table, got {V._show(value)}")
+    return dict(value)
 
 
 def _builtin_or_factory(name, factory, i):
@@ -198,6 +231,12 @@ def _controller(c, i):
     if factory is not None and (not isinstance(factory, str) or factory.count(":") != 1):
         raise ValueError(f"controllers[{i}].factory must be 'package.module:function', "
                          f"got {factory!r}")
+    if factory is not None:
+        from .controllers import load_factory
+        try:
+            load_factory(factory)
+        except (ImportError, AttributeError, ValueError) as exc:
+            raise ValueError(f"controllers[{i}].factory: {exc}") from None
     options = c.get("options", {})
     if not isinstance(options, dict):
         raise TypeError(f"controllers[{i}].options must be a table, got {options!r}")
@@ -210,6 +249,9 @@ def load_spec(source) -> StudySpec:
         return source
     if isinstance(source, dict):
         return StudySpec.from_dict(source)
+    if not isinstance(source, (str, os.PathLike)):
+        raise TypeError(f"source must be a StudySpec, a dict or the path of a TOML file, got "
+                        f"{V._show(source)}")
     return StudySpec.from_dict(read_toml(source, "study spec"))
 
 
