@@ -8,8 +8,8 @@ Each kill starts ``python -m testbed run open-loop --duration 0.5 --out DIR``
 (atomic writes slowed by ``--slow`` s through the test hook
 ``TESTBED_SLOW_WRITE``; 0: unslowed), alternates SIGTERM and SIGINT, and
 sends it at one of these moments in turn: while the k-th file is being
-written (k = 1..6), or a random 0.2-6 s after the start (during the imports,
-the simulation or between files).  Then it checks the folder as
+written (k = 1..6), or a random 0-2 s after the output folder appears (in the
+simulation, between files or inside one).  Then it checks the folder as
 ``tests/test_interrupt.py`` does: no hidden temporary files, every
 ``.json``/``.npz``/``.png`` reads.  It prints one line per kill and the
 counts: kills, exit statuses, runs that had finished before the signal,
@@ -52,9 +52,10 @@ def main(argv=None):
         if moment < 6:
             what = f"writing file {moment + 1}"
             reached = wait_for(proc, while_writing(out, moment + 1))
-        else:
-            delay = rng.uniform(0.2, 6.0)
-            what = f"{delay:.2f} s after the start"
+        else:                  # between or inside writes, or in the simulation
+            delay = rng.uniform(0.0, 2.0)
+            what = f"{delay:.2f} s after the folder"
+            wait_for(proc, out.is_dir)
             t_end = time.monotonic() + delay
             while time.monotonic() < t_end and proc.poll() is None:
                 time.sleep(0.005)

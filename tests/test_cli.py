@@ -296,3 +296,20 @@ def test_compact_arrays_load_within_float32_and_t_exact(tmp_path):
     np.testing.assert_allclose(back.error, run.error, rtol=6e-8, atol=1e-13)
     assert back.friction is None and back.regressor is None
     assert back.metrics()["rms_error"] == pytest.approx(run.metrics()["rms_error"], rel=1e-6)
+
+
+@pytest.mark.parametrize("mask", [0o027, 0o002])
+def test_output_files_get_the_mode_the_umask_gives(tmp_path, mask):
+    import os
+    import stat
+
+    out = tmp_path / "ol"
+    old = os.umask(mask)
+    try:
+        assert cli.main(["run", "open-loop", "--out", str(out), "--duration", "0.1"]) == 0
+    finally:
+        os.umask(old)
+    modes = {p.name: stat.S_IMODE(p.stat().st_mode) for p in out.iterdir()}
+    assert set(modes) == {"linear-stage.npz", "rotary-axis.npz", "open_loop.png",
+                          "summary.json", MANIFEST}
+    assert set(modes.values()) == {0o666 & ~mask}, {k: oct(v) for k, v in modes.items()}

@@ -147,13 +147,11 @@ def check_out(out):
 
     An empty path, an existing file (or a path under one), a folder that
     cannot be created or is not writable: :class:`UsageError` naming ``--out``.
-    None (a new folder under ``runs/``) passes.
+    None stands for the default, a new folder under ``runs/`` here.
     """
-    if out is None:
-        return None
-    if not str(out).strip():
+    if out is not None and not str(out).strip():
         raise UsageError(f"--out must be a folder path, got {out!r}")
-    path = os.path.abspath(os.fspath(out))
+    path = os.path.abspath(os.fspath("runs" if out is None else out))
     probe = path
     while not os.path.lexists(probe):            # the deepest part that exists
         parent = os.path.dirname(probe)
@@ -168,7 +166,8 @@ def check_out(out):
         os.rmdir(tempfile.mkdtemp(prefix=".testbed-probe-", dir=probe))
     except OSError as exc:
         where = "write into the folder" if probe == path else "create the folder"
-        raise UsageError(f"--out: cannot {where} {out} ({exc.strerror} in {probe})") from None
+        shown = out if out is not None else f"{path} (the default; give --out)"
+        raise UsageError(f"--out: cannot {where} {shown} ({exc.strerror} in {probe})") from None
     return out
 
 

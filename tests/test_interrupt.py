@@ -1,0 +1,192 @@
+"""SIGTERM and SIGINT at several moments of a scenario run or a study: complete files only.
+
+Each case starts ``python -m testbed run open-loop`` (or ``testbed study``)
+as a subprocess with the test hook ``TESTBED_SLOW_WRITE`` (every atomic write
+waits before its rename, so a signal lands while a file is being written),
+sends the signal at a chosen moment and then checks ``--out``: no hidden
+temporary files, every ``.json`` parses, every ``.npz`` loads, every ``.png``
+opens; the exit status is 128 + the signal with one line saying so.
+``benchmarks/interrupt_runs.py`` runs many more kills.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from testbed.output import SLOW_WRITE_ENV
+
+#: the scenario run: short, every kind of output file (npz, png, json)
+ARGV = ["run", "open-loop", "--duration", "0.5"]
+
+
+def start(argv, out, slow=0.3, cwd=None):
+    """``python -m testbed ARGV --out OUT`` in the background, atomic writes slowed by ``slow`` s."""
+    env = dict(os.environ, MPLBACKEND="Agg", **{SLOW_WRITE_ENV: str(slow)})
+    return subprocess.Popen([sys.executable, "-m", "testbed", *argv, "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            cwd=cwd)
+
+
+def hidden(out: Path) -> list:
+    """The temporary files (hidden names) in ``out`` and its sub-folders."""
+    if not out.is_dir():
+        return []
+    return sorted(str(p.relative_to(out)) for p in out.rglob(".*"))
+
+
+def wait_for(proc, cond, timeout=120.0, poll=0.005) -> bool:
+    """Poll until ``cond()`` (True) or the process ends (False)."""
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        if cond():
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(poll)
+    raise AssertionError("the run neither reached the moment nor ended")
+
+
+def while_writing(out: Path, nth: int = 1):
+    """A moment: the ``nth`` distinct temporary file is being written."""
+    seen = set()
+
+    def cond():
+        seen.update(hidden(out))
+        return len(seen) >= nth and bool(hidden(out))
+    return cond
+
+
+def broken_files(out: Path) -> list:
+    """The files in ``out`` that are not complete: hidden temporaries, or a ``.json``,
+    ``.npz``, ``.png`` or ``.csv`` that does not read."""
+    from PIL import Image
+
+    bad = hidden(out)
+    for p in sorted(out.rglob("*")) if out.is_dir() else []:
+        if p.name.startswith(".") or not p.is_file():
+            continue
+        try:
+            if p.suffix == ".json":
+                json.loads(p.read_text())
+            elif p.suffix == ".npz":
+                with np.load(p) as z:
+                    for k in z.files:
+                        z[k]
+            elif p.suffix == ".png":
+                with Image.open(p) as im:
+                    im.load()
+            elif p.suffix == ".csv":
+                assert p.read_text().endswith("\n")
+        except Exception as exc:                  # noqa: BLE001 - any failure is a finding
+            bad.append(f"{p.name}: {type(exc).__name__}: {exc}")
+    return bad
+
+
+def interrupt(proc, sig):
+    """Send ``sig``; the process' (status, stderr)."""
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+CASES = [
+    ("term-first-write", signal.SIGTERM, 1),
+    ("int-first-write", signal.SIGINT, 1),
+    ("term-third-write", signal.SIGTERM, 3),
+    ("int-fourth-write", signal.SIGINT, 4),
+    ("term-before-writing", signal.SIGTERM, 0),
+]
+
+
+@pytest.mark.parametrize("sig,nth", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_a_signal_leaves_complete_files_only(sig, nth, tmp_path):
+    out = tmp_path / "out"
+    proc = start(ARGV, out)
+    if nth:
+        reached = wait_for(proc, while_writing(out, nth))
+        writing = hidden(out)
+    else:                                  # the folder exists, the simulation runs
+        reached = wait_for(proc, out.is_dir)
+        writing = []
+    assert reached, proc.communicate()
+    status, err = interrupt(proc, sig)
+    assert status == 128 + sig, err
+    assert err.strip().splitlines()[-1] == (
+        f"testbed run open-loop: interrupted by {signal.Signals(sig).name}; the files in "
+        f"{out} are complete")
+    assert "Traceback" not in err
+    assert broken_files(out) == []
+    for tmp in writing:                    # the file being written was finished, not dropped
+        name = tmp[1:].rsplit(".", 2)[0]
+        assert (out / name).is_file(), (tmp, sorted(os.listdir(out)))
+
+
+def test_an_interrupted_study_keeps_its_finished_tasks_and_resumes(tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text('name = "tiny"\nplants = 2\nplants_per_task = 1\nduration = 0.3\n'
+                    'settle = 0.1\ncontrollers = ["pid"]\n')
+    out = tmp_path / "study"
+    argv = ["study", str(spec), "--workers", "0", "--no-plots"]
+    proc = start(argv, out, slow=0.0)
+    assert wait_for(proc, lambda: any((out / "tasks").glob("task-*.json"))), proc.communicate()
+    status, err = interrupt(proc, signal.SIGTERM)
+    assert status == 143, err
+    assert err.strip().splitlines()[-1].startswith("testbed study: interrupted by SIGTERM")
+    assert broken_files(out) == []
+    done = sorted(p.name for p in (out / "tasks").glob("task-*.json"))
+    assert done and not (out / "results.csv").exists()
+    # a rerun into the folder computes only the unfinished tasks (stopped at the first)
+    from testbed.studies.engine import run_study
+    from testbed.studies.spec import load_spec
+
+    asked = []
+
+    def stop(spec_dict, plants):
+        asked.append(plants)
+        raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        run_study(load_spec(spec), out, workers=0, task_fn=stop, plots=False)
+    finished = {int(name[5:9]) for name in done}
+    assert asked and asked[0] not in [[i] for i in finished] and len(finished) < 2
+    assert broken_files(out) == []
+
+
+def test_a_signal_during_an_atomic_write_is_held_until_the_file_is_in_place(tmp_path):
+    from testbed.output import Terminated, atomic_path, interruptible
+
+    target = tmp_path / "a.txt"
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(Terminated) as exc:
+        with interruptible():
+            with atomic_path(target) as tmp:
+                tmp.write_text("first half, ")
+                os.kill(os.getpid(), signal.SIGTERM)        # arrives mid-write: held
+                time.sleep(0.01)
+                with open(tmp, "a") as fh:
+                    fh.write("second half")
+            raise AssertionError("the held signal was not raised after the write")
+    assert exc.value.signum == signal.SIGTERM
+    assert target.read_text() == "first half, second half"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
+    assert signal.getsignal(signal.SIGTERM) is before           # the handler restored
+
+
+def test_a_failed_write_under_a_signal_leaves_no_temporary(tmp_path):
+    from testbed.output import atomic_path, interruptible
+
+    with pytest.raises(KeyboardInterrupt):
+        with interruptible():
+            with atomic_path(tmp_path / "b.npz", ".npz") as tmp:
+                tmp.write_bytes(b"PK")
+                os.kill(os.getpid(), signal.SIGINT)
+                raise OSError("disk full")              # the write fails: nothing is kept
+    assert list(tmp_path.iterdir()) == []
