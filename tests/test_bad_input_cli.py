@@ -122,7 +122,7 @@ CLI_CASES = [
     ("delta-inf", ID + ["--delta", "inf"], r"--delta must be finite and > 0 N \(N m\), got inf"),
     ("max-rules-zero", ID + ["--max-rules", "0"], r"--max-rules must be an integer >= 1, got 0"),
     ("levels-one", ID + ["--levels", "1"], r"--levels must be an integer >= 2, got 1"),
-    ("levels-huge", ID + ["--levels", "100000"], r"--duration/--levels: duration 25 s is too short for 100000 levels per direction"),
+    ("levels-huge", ID + ["--levels", "5000"], r"--duration/--levels: duration 25 s is too short for 5000 levels per direction"),
     ("axis-bad", ID + ["--axis", "planar"], r"--axis: invalid choice: 'planar'"),
     ("id-duration-tiny", ID + ["--duration", "0.05"], r"--duration/--levels: duration 0\.05 s is too short for 20 levels per direction: .* use at least 1\.6 s"),
     # model-accuracy
