@@ -149,3 +149,15 @@ def test_paired_comparison_and_sensitivity_by_hand():
     sens = analysis.sensitivity(rows, ["b"], ["x"])["b"]
     # ranks of b (2.5, 2.5, 4, 1) against x (1, 2, 3, 4): cov -1.5, var 4.5 and 5
     assert sens["x"] == pytest.approx(-1.5 / math.sqrt(4.5 * 5.0))
+
+
+def test_an_unreachable_scheduler_is_one_clear_error(tmp_path):
+    import dask
+
+    from testbed.studies.engine import SchedulerError
+
+    with dask.config.set({"distributed.comm.timeouts.connect": "0.5s"}):
+        with pytest.raises(SchedulerError, match=r"cannot reach the Dask scheduler at "
+                                                 r"tcp://127\.0\.0\.1:9"):
+            run_study(_spec(), tmp_path, scheduler="tcp://127.0.0.1:9", plots=False)
+    assert not (tmp_path / "tasks").exists()              # no task was started
