@@ -79,7 +79,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from .validation import integer, positive, real, vector
+from .validation import finite_array, integer, positive, real, vector
 
 __all__ = ["FrictionObserver", "ObserverTuning", "tune_observer"]
 
@@ -272,7 +272,18 @@ class FrictionObserver:
         -------
         float
             ``f_est``, N.
+
+        Raises
+        ------
+        TypeError, ValueError
+            ``v_meas`` or ``thrust`` is not a finite real number (a NaN would
+            stay in the observer's state for ever); the state is unchanged.
         """
+        if not (type(v_meas) is float and type(thrust) is float
+                and math.isfinite(v_meas) and math.isfinite(thrust)):
+            # the rare path: an int, a numpy scalar, or a bad value (refused, naming it)
+            v_meas = real("v_meas", v_meas, unit="m/s")
+            thrust = real("thrust", thrust, unit="N")
         u = thrust + self.offset
         v, f = self.v_est, self.f_est
         vn = self._a11 * v + self._a12 * f + self._b11 * u + self._b12 * v_meas
@@ -298,9 +309,15 @@ class FrictionObserver:
         -------
         v_est, f_est : ndarray, shape (n,)
             The states after each update, m/s and N.
+
+        Raises
+        ------
+        TypeError, ValueError
+            Non-numbers or non-finite entries (naming the first), or shapes
+            that differ.
         """
-        vm = np.asarray(v_meas, dtype=float)
-        th = np.asarray(thrust, dtype=float)
+        vm = finite_array("v_meas", v_meas, unit="m/s")
+        th = finite_array("thrust", thrust, unit="N")
         if vm.ndim != 1 or th.shape != vm.shape:
             raise ValueError(f"v_meas and thrust must be 1-D arrays of the same length, got "
                              f"shapes {vm.shape} and {th.shape}")

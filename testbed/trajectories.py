@@ -19,7 +19,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from .validation import positive, real, vector
+from .validation import finite_array, positive, real, vector
 
 __all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint", "EntryFromRest",
            "SpeedSweep", "STROKE_USE"]
@@ -27,6 +27,12 @@ __all__ = ["Reference", "Trajectory", "Sine", "Constant", "PointToPoint", "Entry
 #: Fraction of the stroke, each side of the centre, that a sweep or an identification
 #: experiment may travel to.
 STROKE_USE = 0.9
+
+_INF = math.inf
+# The scalar paths ``ref(t)`` run once per control period: a float time passes after
+# one type test and one chained comparison (NaN and +-inf fail it); anything else
+# (an int, a numpy scalar, a string, a bool, None) goes through ``real("t", ...)``,
+# which converts a number and refuses the rest, naming ``t``.
 
 
 class Reference(NamedTuple):
@@ -89,6 +95,8 @@ class Sine(Trajectory):
         self.offset = real("offset", offset)
 
     def __call__(self, t):
+        if type(t) is not float or not -_INF < t < _INF:
+            t = real("t", t, unit="s")
         A, w = self.amplitude, self.omega
         arg = w * t + self.phase
         s = math.sin(arg)
@@ -96,7 +104,7 @@ class Sine(Trajectory):
         return Reference(self.offset + A * s, A * w * c, -A * w * w * s, -A * w * w * w * c)
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = finite_array("t", t, unit="s")
         A, w = self.amplitude, self.omega
         arg = w * t + self.phase
         s = np.sin(arg)
@@ -156,6 +164,8 @@ class EntryFromRest(Trajectory):
         self.duration = positive("duration", duration, "s")
 
     def __call__(self, t):
+        if type(t) is not float or not -_INF < t < _INF:
+            t = real("t", t, unit="s")
         r = self.reference(t)
         T = self.duration
         if t >= T:
@@ -165,7 +175,7 @@ class EntryFromRest(Trajectory):
                          s3 * r.x + 3.0 * s2 * r.v + 3.0 * s1 * r.a + s * r.j)
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = finite_array("t", t, unit="s")
         r = self.reference.evaluate(t)
         T = self.duration
         s, s1, s2, s3 = _blend(np.clip(t / T, 0.0, 1.0), T)
@@ -192,10 +202,12 @@ class Constant(Trajectory):
         self.value = real("value", value)
 
     def __call__(self, t):
+        if type(t) is not float or not -_INF < t < _INF:
+            t = real("t", t, unit="s")
         return Reference(self.value, 0.0, 0.0, 0.0)
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = finite_array("t", t, unit="s")
         z = np.zeros_like(t)
         return Reference(z + self.value, z, z.copy(), z.copy())
 
@@ -235,6 +247,8 @@ class PointToPoint(Trajectory):
         self.t0 = real("t0", t0)
 
     def __call__(self, t):
+        if type(t) is not float or not -_INF < t < _INF:
+            t = real("t", t, unit="s")
         T = self.duration
         tau = (t - self.t0) / T
         if tau <= 0.0:
@@ -253,7 +267,7 @@ class PointToPoint(Trajectory):
                          d * ddds / (T * T * T))
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = finite_array("t", t, unit="s")
         T = self.duration
         tau = np.clip((t - self.t0) / T, 0.0, 1.0)
         d = self.end - self.start
@@ -282,7 +296,7 @@ class SpeedSweep:
     Parameters
     ----------
     levels : sequence of float
-        Speed levels in order, m/s (rad/s), finite.
+        Speed levels in order, m/s (rad/s), finite and non-zero (at least one).
     dwell : float, optional
         Time at each level, s, > 0.
     accel : float, optional
@@ -299,6 +313,10 @@ class SpeedSweep:
 
     def __init__(self, levels: Sequence[float], dwell: float = 1.0, accel: float = 1.0):
         lv = vector("levels", levels, min_size=1, unit="m/s")
+        zero = np.flatnonzero(lv == 0.0)
+        if zero.size:
+            raise ValueError(f"levels must be non-zero speeds (a level 0 gives no sliding "
+                             f"friction to measure); levels[{int(zero[0])}] = 0.0")
         self.levels = tuple(float(v) for v in lv)
         self.dwell = positive("dwell", dwell, "s")
         self.accel = positive("accel", accel, "m/s^2")
@@ -357,8 +375,8 @@ class SpeedSweep:
         return float(self._t[-1])
 
     def velocity(self, t):
-        """Reference velocity at times ``t`` (s), m/s; vectorised."""
-        return np.interp(t, self._t, self._v)
+        """Reference velocity at times ``t`` (s, finite; a number or an array), m/s; vectorised."""
+        return np.interp(finite_array("t", t, unit="s"), self._t, self._v)
 
     def excursion(self, period: float) -> tuple:
         """``(min, max)`` of the reference position relative to the start, m.
@@ -366,8 +384,13 @@ class SpeedSweep:
         Parameters
         ----------
         period : float
-            Sampling period of the position sum, s (the control period).
+            Sampling period of the position sum, s (the control period), > 0
+            and at most the sweep's duration.
         """
+        period = positive("period", period, "s")
+        if period > self.duration:
+            raise ValueError(f"period must be <= the sweep's duration ({self.duration:g} s), "
+                             f"got {period!r}")
         tt = np.arange(0.0, self.duration + period, period)
         x = np.concatenate([[0.0], np.cumsum(self.velocity(tt[1:])) * period])
         return float(x.min()), float(x.max())

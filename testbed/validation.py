@@ -34,7 +34,7 @@ from numbers import Integral, Real
 import numpy as np
 
 __all__ = ["real", "positive", "nonnegative", "integer", "seed", "choice", "vector",
-           "describe_range", "is_number"]
+           "describe_range", "is_number", "finite_array"]
 
 
 def _show(value) -> str:
@@ -194,16 +194,7 @@ def vector(name: str, value, *, size=None, min_size: int = 0, unit: str = "",
     what = f"{name} must be a sequence of real numbers{' in ' + unit if unit else ''}"
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{what}, got {_show(value)}")
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{what}, got {_show(value)}") from None
-    if raw.dtype.kind == "O":
-        bad = [v for v in raw.ravel() if not is_number(v)]
-        if bad:
-            raise TypeError(f"{what}, got an entry {_show(bad[0])}")
-    elif raw.dtype.kind not in "iuf":
-        raise TypeError(f"{what}, got {_show(value)}")
+    raw = _numeric(what, value)
     arr = np.array(raw, dtype=float, copy=True)
     arr = np.atleast_1d(arr)
     if arr.ndim != 1:
@@ -218,4 +209,79 @@ def vector(name: str, value, *, size=None, min_size: int = 0, unit: str = "",
             i = int(bad[0])
             raise ValueError(f"{name} must be finite; {name}[{i}] = {float(arr[i])!r} "
                              f"({bad.size} non-finite value(s))")
+    return arr
+
+
+def _numeric(what, value) -> np.ndarray:
+    """``np.asarray(value)`` if it holds real numbers only; TypeError starting with ``what``."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{what}, got {_show(value)}") from None
+    if raw.dtype.kind == "O":
+        bad = [v for v in raw.ravel() if not is_number(v)]
+        if bad:
+            raise TypeError(f"{what}, got an entry {_show(bad[0])}")
+    elif raw.dtype.kind not in "iuf":
+        raise TypeError(f"{what}, got {_show(value)}")
+    return raw
+
+
+def finite_array(name: str, value, *, unit: str = "") -> np.ndarray:
+    """``value`` as a float ndarray of any shape (a number gives a 0-d array), every entry finite.
+
+    Numbers as :func:`is_number` counts them: strings, bools, None and other
+    objects are refused (TypeError), NaN and infinities too (ValueError,
+    naming the first bad entry by its flat index).
+
+    Parameters
+    ----------
+    name : str
+        The parameter as the user wrote it (``"v"``, ``"t"``).
+    value : object
+        A number or an array_like of numbers.
+    unit : str, optional
+        Unit shown in the message (``"m/s"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Float array of ``value``'s shape (a copy only where a conversion is needed).
+
+    Raises
+    ------
+    TypeError
+        ``value`` holds something other than real numbers.
+    ValueError
+        An entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> finite_array("v", [0.1, -0.2]).tolist()
+    [0.1, -0.2]
+    >>> finite_array("v", [0.1, float("nan")], unit="m/s")
+    Traceback (most recent call last):
+    ...
+    ValueError: v must be finite (in m/s); v[1] = nan
+    >>> finite_array("v", "0.1")
+    Traceback (most recent call last):
+    ...
+    TypeError: v must be a real number or an array of real numbers, got '0.1' (str)
+    """
+    what = f"{name} must be a real number or an array of real numbers"
+    if is_number(value):
+        arr = np.asarray(value, dtype=float)
+    else:
+        if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
+            raise TypeError(f"{what}, got {_show(value)}")
+        if isinstance(value, (list, tuple)):      # numpy would turn a bool entry into 1.0
+            flags = [e for e in value if isinstance(e, (bool, np.bool_))]
+            if flags:
+                raise TypeError(f"{what}, got an entry {_show(flags[0])}")
+        arr = np.asarray(_numeric(what, value), dtype=float)
+    if not np.all(np.isfinite(arr)):
+        i = int(np.flatnonzero(~np.isfinite(arr.ravel()))[0])
+        where = f"{name}[{i}]" if arr.ndim else name
+        u = f" (in {unit})" if unit else ""
+        raise ValueError(f"{name} must be finite{u}; {where} = {float(arr.ravel()[i])!r}")
     return arr

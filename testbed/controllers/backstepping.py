@@ -449,20 +449,26 @@ def backstepping_bandwidth(k1, k2, mass, force_constant, B=0.0):
     Parameters
     ----------
     k1 : float
-        1/s.
+        1/s, > 0.
     k2 : float
-        A s/m (A s/rad).
+        A s/m (A s/rad), > 0.
     mass : float
-        kg (kg m^2).
+        kg (kg m^2), > 0.
     force_constant : float
-        N/A (N m/A).
+        N/A (N m/A), > 0.
     B : float
-        N s/m (N m s/rad).
+        N s/m (N m s/rad), >= 0.
 
     Returns
     -------
     float
         Hz.
+
+    Raises
+    ------
+    TypeError, ValueError
+        An argument is not a finite number in its range, or the crossover is
+        outside the bracket ``[1e-3, 1e6]`` rad/s searched.
 
     Examples
     --------
@@ -471,8 +477,18 @@ def backstepping_bandwidth(k1, k2, mass, force_constant, B=0.0):
     """
     from scipy.optimize import brentq
 
+    k1, k2 = positive("k1", k1, "1/s"), positive("k2", k2, "A s/m")
+    mass = positive("mass", mass, "kg")
+    force_constant = positive("force_constant", force_constant, "N/A")
+    B = nonnegative("B", B, "N s/m")
+
     def mag(w):
         s = 1j * w
         return abs((k2 * s + k1 * k2 + 1.0) * force_constant / (mass * s * s + B * s)) - 1.0
 
+    lo, hi = mag(1e-3), mag(1e6)
+    if not (lo > 0.0 > hi):
+        raise ValueError(f"the backstepping loop's crossover is outside [1e-3, 1e6] rad/s "
+                         f"(k1={k1:g}, k2={k2:g}, mass={mass:g}, force_constant="
+                         f"{force_constant:g}, B={B:g})")
     return brentq(mag, 1e-3, 1e6) / (2.0 * math.pi)

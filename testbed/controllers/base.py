@@ -15,7 +15,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..validation import positive
+from ..validation import positive, real
 
 __all__ = ["Controller", "model_function", "ScaledModel", "velocity_only"]
 
@@ -35,6 +35,13 @@ class ScaledModel:
     (``phi_cal`` the calibrated constant) so that the current is
     ``F_mdl / phi_cal``.
 
+    Parameters
+    ----------
+    model : callable
+        ``model(v)``, N.
+    factor : float
+        Finite and > 0 (a ratio of force constants).
+
     Examples
     --------
     >>> ScaledModel(lambda v: 3.0 * v, 0.5)(2.0)
@@ -42,7 +49,9 @@ class ScaledModel:
     """
 
     def __init__(self, model, factor):
-        self.model, self.factor = model, float(factor)
+        if not callable(model):
+            raise TypeError(f"model must be a callable friction model model(v), got {model!r}")
+        self.model, self.factor = model, positive("factor", factor)
 
     def __call__(self, v):
         return self.model(v) * self.factor

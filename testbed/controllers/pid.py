@@ -26,6 +26,15 @@ __all__ = ["PID", "loop_margins", "loop_response"]
 
 _METHODS = ("tustin", "zoh")
 
+#: Ranges of :meth:`PID.design` (documented there): ``crossover_hz * period`` at least
+#: ``_MIN_CROSSOVER``, ``integral_ratio`` and ``filter_ratio`` at most ``_MAX_RATIO``,
+#: ``mass_nominal / force_constant_nominal`` in ``_SCALE`` (kg A/N), ``B_nominal *
+#: period / mass_nominal`` at most ``_MAX_VISCOUS_STEPS``.
+_MIN_CROSSOVER = 1e-6
+_MAX_RATIO = 1e6
+_SCALE = (1e-9, 1e6)
+_MAX_VISCOUS_STEPS = 1e6
+
 
 class PID(Controller):
     """Discrete PID on the position error, in current units, with anti-windup.
@@ -294,22 +303,27 @@ class PID(Controller):
         Parameters
         ----------
         mass_nominal : float
-            m_N, kg (kg m^2), > 0.
+            m_N, kg (kg m^2), > 0, with ``mass_nominal /
+            force_constant_nominal`` in [1e-9, 1e6] kg A/N (outside it the
+            margins of the discrete loop are not computed reliably).
         force_constant_nominal : float
             phi_N, N/A (N m/A), > 0.
         B_nominal : float
-            Viscous coefficient, N s/m (N m s/rad), >= 0.
+            Viscous coefficient, N s/m (N m s/rad), >= 0, with
+            ``B_nominal * period / mass_nominal <= 1e6``.
         crossover_hz : float
-            Gain crossover frequency, Hz, > 0 and below a tenth of the
-            sampling frequency.
+            Gain crossover frequency, Hz, below a tenth of the sampling
+            frequency and at least 1e-6 of it.
         phase_margin_deg : float, default 60
-            Degrees, in (0, 90).
+            Degrees, in (0, 90), and inside what the structure reaches at the
+            crossover (between the PI-only margin and the largest the filtered
+            derivative gives); the message of a request outside says both.
         period : float
             Control period, s, > 0.
         integral_ratio : float, default 5
-            ``w_c / w_i`` (> 1).
+            ``w_c / w_i``, in (1, 1e6].
         filter_ratio : float, default 10
-            ``w_f / w_c`` (> 1).
+            ``w_f / w_c``, in (1, 1e6].
         method : {"tustin", "zoh"}, default "tustin"
         **kwargs
             Passed on to :class:`PID` (``output_limit``, ``feedforward``, ...).
@@ -350,9 +364,28 @@ class PID(Controller):
         if fc >= 0.1 / h:
             raise ValueError(f"crossover_hz must be below a tenth of the sampling frequency "
                              f"({0.1 / h:g} Hz), got {crossover_hz!r}")
+        if fc < _MIN_CROSSOVER / h:
+            raise ValueError(f"crossover_hz must be >= {_MIN_CROSSOVER:g} of the sampling "
+                             f"frequency ({_MIN_CROSSOVER / h:g} Hz), got {crossover_hz!r}")
         pm = real("phase_margin_deg", phase_margin_deg, gt=0.0, lt=90.0, unit="deg")
         r_i = real("integral_ratio", integral_ratio, gt=1.0)
         r_f = real("filter_ratio", filter_ratio, gt=1.0)
+        for name, r, given in (("integral_ratio", r_i, integral_ratio),
+                               ("filter_ratio", r_f, filter_ratio)):
+            if r > _MAX_RATIO:
+                raise ValueError(f"{name} must be <= {_MAX_RATIO:g}, got {given!r}")
+        scale = m / phi
+        if not _SCALE[0] <= scale <= _SCALE[1]:
+            raise ValueError(f"mass_nominal / force_constant_nominal must be in "
+                             f"[{_SCALE[0]:g}, {_SCALE[1]:g}] kg A/N (the range over which the "
+                             f"discrete loop's margins are computed reliably), got "
+                             f"{mass_nominal!r} / {force_constant_nominal!r} = {scale:g}")
+        if Bn * h / m > _MAX_VISCOUS_STEPS:
+            raise ValueError(f"B_nominal * period / mass_nominal must be <= "
+                             f"{_MAX_VISCOUS_STEPS:g} (the plant's mechanical time constant "
+                             f"m/B at least 1e-6 of a period, so that its zero-order-hold "
+                             f"sampling is computable), got {B_nominal!r} * {period!r} / "
+                             f"{mass_nominal!r} = {Bn * h / m:g}")
         wc = 2.0 * math.pi * fc
         Ti = r_i / wc
         tau = 1.0 / (r_f * wc)
@@ -368,12 +401,30 @@ class PID(Controller):
 
         hi = 1e3 / wc
         if phase(0.0) >= target or phase(hi) <= target:
+            # the margins this structure gives at w_c: Td = 0 (PI only) and Td -> large
+            lag = math.degrees(wc * h / 2.0)
+            pm_lo = 180.0 + math.degrees(phase(0.0)) - lag
+            pm_hi = 180.0 + math.degrees(phase(hi)) - lag
+            why = (f"without derivative action the loop already has {pm_lo:.3g} deg there "
+                   f"(the plant's viscous damping B_nominal={Bn:g} N s/m adds phase); ask "
+                   f"for more, or lower integral_ratio to add integral lag"
+                   if phase(0.0) >= target else
+                   f"the derivative's lead, limited by filter_ratio, gives at most "
+                   f"{pm_hi:.3g} deg there; ask for less, or raise filter_ratio or "
+                   f"integral_ratio")
             raise ValueError(f"phase_margin_deg={pm:g} is not reachable at {fc:g} Hz with "
-                             f"integral_ratio={r_i:g}, filter_ratio={r_f:g}")
+                             f"integral_ratio={r_i:g}, filter_ratio={r_f:g}: this design "
+                             f"reaches phase margins in ({max(pm_lo, 0.0):.3g}, "
+                             f"{min(pm_hi, 90.0):.3g}) deg; {why}")
         Td = brentq(lambda T: phase(T) - target, 0.0, hi, xtol=1e-15, rtol=1e-14)
         Cn = 1.0 + 1.0 / (Ti * s) + Td * s / (tau * s + 1.0)
         kp = 1.0 / abs(Cn * P)
         ki, kd = kp / Ti, kp * Td
+        if not all(0.0 < g < math.inf for g in (kp, ki, tau)) or not 0.0 <= kd < math.inf:
+            raise ValueError(f"the design gives gains outside the floats (kp={kp!r} A/m, "
+                             f"ki={ki!r}, kd={kd!r}, tau={tau!r} s) for mass_nominal="
+                             f"{mass_nominal!r}, force_constant_nominal={force_constant_nominal!r}, "
+                             f"crossover_hz={crossover_hz!r}")
         kwargs.setdefault("force_constant_nominal", phi)
         pid = cls(kp, ki, kd, period=h, derivative_filter=tau, method=method, **kwargs)
 

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import math
 
-from ..validation import positive
+from ..validation import positive, real
 
 __all__ = ["VelocityLoop"]
 
 #: What the loop reads of an axis (its nameplate values and timing) to design itself.
+_INF = math.inf
+
 _DESIGN_ATTRIBUTES = ("mass_nominal", "force_constant_nominal", "current_limit", "control_period")
 
 
@@ -61,11 +63,20 @@ class VelocityLoop:
         self.reset()
 
     def reset(self, current: float = 0.0) -> None:
-        """Clear the integrator, starting with output ``current`` (A) at zero error."""
-        self.integral = float(current)
+        """Clear the integrator, starting with output ``current`` (A, finite) at zero error."""
+        self.integral = real("current", current, unit="A")
 
     def __call__(self, v_ref: float, v_meas: float) -> float:
-        """Current (A) for velocity reference ``v_ref`` and measurement ``v_meas`` (m/s)."""
+        """Current (A) for velocity reference ``v_ref`` and measurement ``v_meas`` (m/s).
+
+        Both must be finite real numbers (TypeError/ValueError naming them): a NaN
+        would stay in the integrator for ever.  Floats pass after one type test
+        and one comparison each (the loop runs once per control period).
+        """
+        if not (type(v_ref) is float and type(v_meas) is float
+                and -_INF < v_ref < _INF and -_INF < v_meas < _INF):
+            v_ref = real("v_ref", v_ref, unit="m/s")
+            v_meas = real("v_meas", v_meas, unit="m/s")
         e = v_ref - v_meas
         i = self.integral + self.kp * e
         lim = self.limit

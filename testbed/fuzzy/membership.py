@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numba.extending import register_jitable
 
+from ..validation import vector
+
 __all__ = ["bell", "bell_of_square", "bell_scalar", "default_width"]
 
 #: A scalar ``u^2`` at or above this gives membership 0 when ``b != 2`` (a Python
@@ -96,7 +98,7 @@ def default_width(x_in):
     Parameters
     ----------
     x_in : array_like, shape (n,)
-        Input samples (m, rad, m/s or rad/s).
+        Input samples (m, rad, m/s or rad/s), finite, at least 2 distinct.
 
     Returns
     -------
@@ -109,7 +111,7 @@ def default_width(x_in):
     >>> default_width(np.linspace(0.0, 1.0, 101))      # 8 / 101, inside [1/200, 1/10]
     0.0792...
     """
-    x_in = np.asarray(x_in, dtype=float)
+    x_in = vector("x_in", x_in)
     span = float(np.ptp(x_in)) if x_in.size else 0.0
     if not span > 0.0:
         raise ValueError(f"x_in must hold at least 2 distinct values to set a width, got span {span!r}")

@@ -11,10 +11,11 @@ files, the ``.fis`` export and the figure come from :class:`.modelio.ModelIO`.
 from __future__ import annotations
 
 import copy
+import math
 
 import numpy as np
 
-from ..validation import choice, integer, nonnegative, positive, real
+from ..validation import choice, finite_array, integer, nonnegative, positive, real
 from .estimator import Estimator, learned
 from .llp import APPROXIMATIONS
 from .modelio import ModelIO
@@ -23,15 +24,27 @@ from .rules import arrange, design, fill_zeta, offsets, scalar_output, scalar_ta
 from .sifm import as_data
 from .training import TRAININGS
 
+_INF = math.inf
+
 __all__ = ["FuzzyFrictionModel", "build_fuzzy_model"]
 
 
 def _flat(v, x):
-    """``v`` and ``x`` (zeros if None, else broadcast to v) as flat float arrays, and v's shape."""
-    va = np.asarray(v, dtype=float)
+    """``v`` and ``x`` (zeros if None, else broadcast to v) as flat float arrays, and v's shape.
+
+    Both are checked (:func:`~testbed.validation.finite_array`): numbers only, finite."""
+    va = finite_array("v", v, unit="m/s")
     shape = va.shape
     va = va.reshape(-1)
-    xa = np.zeros_like(va) if x is None else np.broadcast_to(np.asarray(x, float), shape).reshape(-1)
+    if x is None:
+        xa = np.zeros_like(va)
+    else:
+        xa = finite_array("x", x, unit="m")
+        try:
+            xa = np.broadcast_to(xa, shape).reshape(-1)
+        except ValueError:
+            raise ValueError(f"x must be a number or have the shape of v {shape}, got shape "
+                             f"{xa.shape}") from None
     return va, xa, shape
 
 
@@ -309,15 +322,20 @@ class FuzzyFrictionModel(ModelIO, Estimator):
                              f"{self.inputs_}); pass predict(v, x)")
 
     def _predict_scalar(self, v, x):
-        """Output at the float ``v`` (and ``x`` when position is an input), N."""
-        if v > 0.0:
+        """Output at the float ``v`` (and ``x`` when position is an input), N.
+
+        A NaN or infinite ``v`` (or ``x``) is refused: the comparisons that pick
+        the direction cost nothing more, and the rare branch checks."""
+        if 0.0 < v < _INF:
             out = scalar_output(self._pos_, v) if self._pos_ else 0.0
-        elif v < 0.0:
+        elif -_INF < v < 0.0:
             out = scalar_output(self._neg_, v) if self._neg_ else 0.0
-        else:
+        elif v == 0.0:
             out = 0.0
+        else:
+            real("v", v, unit="m/s")                  # NaN or +-inf: raises, naming v
         if self._posn_:
-            out += scalar_output(self._posn_, float(x))
+            out += scalar_output(self._posn_, real("x", x, unit="m"))
         return out
 
     def predict(self, v, x=None):
@@ -341,13 +359,16 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         ------
         NotFittedError
             Before :meth:`fit`.
+        TypeError, ValueError
+            ``v`` or ``x`` is not a number (or an array of numbers: strings,
+            bools and None are refused) or is not finite, naming it.
         """
         if type(v) is float and hasattr(self, "_n_theta_") and (x is not None or not self._posn_):
             return self._predict_scalar(v, x)       # hot path (1 kHz control loops)
         self._check_fitted()
         self._need_x(x)
         if isinstance(v, (float, int)) and not isinstance(v, bool) and \
-                (x is None or isinstance(x, (float, int))):
+                (x is None or (isinstance(x, (float, int)) and not isinstance(x, bool))):
             return self._predict_scalar(float(v), x)
         va, xa, shape = _flat(v, x)
         with np.errstate(over="ignore"):
@@ -378,7 +399,8 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         self._check_fitted()
         self._need_x(x)
         if np.ndim(v) == 0 and np.ndim(x) == 0:
-            return np.array(self.zeta_scalar(float(v), None if x is None else float(x)))
+            return np.array(self.zeta_scalar(real("v", v, unit="m/s"),
+                                              None if x is None else real("x", x, unit="m")))
         va, xa, _shape = _flat(v, x)
         with np.errstate(over="ignore"):
             return design(self.blocks_, va, xa)
@@ -404,12 +426,16 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         ------
         NotFittedError
             Before :meth:`fit`.
+        TypeError, ValueError
+            ``v`` (or ``x``) is not a finite real number, naming it.
         """
         try:
             n = self._n_theta_
         except AttributeError:
             self._check_fitted()
             raise
+        if not (type(v) is float and -_INF < v < _INF):
+            v = real("v", v, unit="m/s")              # converts a number, refuses the rest
         if out is None:
             out = [0.0] * n
         else:
@@ -422,7 +448,7 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         if self._posn_:
             if x is None:
                 raise ValueError("x is required: this model uses position")
-            fill_zeta(self._posn_, float(x), out, self._offsets_[("position", 0)])
+            fill_zeta(self._posn_, real("x", x, unit="m"), out, self._offsets_[("position", 0)])
         return out
 
 

@@ -11,7 +11,10 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
+
 from ..output import atomic_path
+from ..validation import choice, nonnegative, positive, real, vector
 from .rules import RuleSet
 from .sifm import Relevance
 
@@ -57,7 +60,9 @@ def from_json(cls, text, source="text"):
         ``text`` is not a str (a path object, for example).
     ValueError
         Not JSON (a file name, for example), not a model document, another
-        version, or bad hyperparameters.
+        version, bad hyperparameters, or a field missing or out of its range
+        (named as ``blocks[3].a``; the rules are listed in
+        :func:`_checked_document`).
     """
     if isinstance(text, os.PathLike):
         raise TypeError(f"{_FILE_HINT}, got the path {os.fspath(text)!r}")
@@ -73,18 +78,108 @@ def from_json(cls, text, source="text"):
         raise ValueError(f"{source} is not a FuzzyFrictionModel JSON document")
     if d.get("version") != _VERSION:
         raise ValueError(f"unsupported version {d.get('version')!r}, expected {_VERSION}")
-    model = cls(**d["params"])
+    params, inputs, blocks, relevance = _checked_document(d, source)
+    try:
+        model = cls(**params)
+    except TypeError as exc:
+        raise ValueError(f"{source}: params has an unknown hyperparameter ({exc})") from None
     model._validated_params()
-    model.relevance_ = {k: Relevance(k, r["spread"], r["null_quantile"], r["floor"],
-                                     r["relevant"]) for k, r in d["relevance"].items()}
+    model.relevance_ = relevance
     model.action_curves_ = None
     model.llps_ = None
     model.delta_ = d["delta_"]
     model.units_ = d["units"]
     model.history_ = []
     model.validation_error_ = d["validation_error"]
-    model._install([RuleSet.from_dict(b) for b in d["blocks"]], tuple(d["inputs"]))
+    model._install(blocks, inputs)
     return model
+
+
+_FIELDS = ("params", "inputs", "blocks", "delta_", "units", "relevance", "validation_error")
+_BLOCK_FIELDS = ("input", "side", "c", "a", "b", "p1", "p0", "lo", "hi")
+_SIDES = {"velocity": (-1, 1), "position": (0,)}
+
+
+def _checked_document(d, source):
+    """The parts of a model document, each checked; ValueError naming the field otherwise.
+
+    Rules: every field present; ``params`` a dict; ``inputs`` ``["velocity"]`` or
+    ``["position", "velocity"]``; ``blocks`` a non-empty list of rule sets, at most
+    one per (input, side), a position one exactly when ``inputs`` has position,
+    at least one velocity one; each rule set with ``input`` in velocity/position,
+    ``side`` -1/+1 (velocity) or 0 (position), ``c, a, b, p1, p0`` lists of equal
+    length >= 1 of finite numbers with ``a > 0`` and ``b > 0``, finite
+    ``lo <= hi``; ``delta_`` finite > 0; ``units`` "nominal" or "true";
+    ``relevance`` a dict of {spread, null_quantile, floor, relevant};
+    ``validation_error`` a finite number >= 0 or None.
+    """
+    missing = [k for k in _FIELDS if k not in d]
+    if missing:
+        raise ValueError(f"{source} lacks the field(s) {', '.join(missing)} of a "
+                         f"FuzzyFrictionModel document")
+    if not isinstance(d["params"], dict):
+        raise ValueError(f"params must be a dict of hyperparameters, got {d['params']!r}")
+    inputs = d["inputs"]
+    if not isinstance(inputs, list) or sorted(inputs) not in (["velocity"],
+                                                               ["position", "velocity"]):
+        raise ValueError(f"inputs must be ['velocity'] or ['position', 'velocity'], "
+                         f"got {inputs!r}")
+    raw = d["blocks"]
+    if not isinstance(raw, list) or not raw:
+        raise ValueError(f"blocks must be a non-empty list of rule sets (a model without "
+                         f"rules predicts 0 everywhere), got {raw!r:.80}")
+    blocks, keys = [], set()
+    for i, b in enumerate(raw):
+        name = f"blocks[{i}]"
+        if not isinstance(b, dict):
+            raise ValueError(f"{name} must be a dict (a rule set), got {b!r:.80}")
+        lack = [k for k in _BLOCK_FIELDS if k not in b]
+        if lack:
+            raise ValueError(f"{name} lacks the field(s) {', '.join(lack)}")
+        choice(f"{name}.input", b["input"], tuple(_SIDES))
+        if isinstance(b["side"], bool) or b["side"] not in _SIDES[b["input"]]:
+            raise ValueError(f"{name}.side must be one of "
+                             f"{', '.join(map(str, _SIDES[b['input']]))} for input "
+                             f"{b['input']!r}, got {b['side']!r}")
+        key = (b["input"], int(b["side"]))
+        if key in keys:
+            raise ValueError(f"{name} repeats the rule set {key} (one per input and side)")
+        keys.add(key)
+        arrays = {k: vector(f"{name}.{k}", b[k], min_size=1) for k in ("c", "a", "b", "p1", "p0")}
+        m = arrays["c"].size
+        for k, arr in arrays.items():
+            if arr.size != m:
+                raise ValueError(f"{name}.{k} must have one entry per rule ({m}, as "
+                                 f"{name}.c), got {arr.size}")
+        for k in ("a", "b"):
+            bad = np.flatnonzero(~(arrays[k] > 0.0))
+            if bad.size:
+                raise ValueError(f"{name}.{k} must be > 0 (a membership "
+                                 f"{'half width' if k == 'a' else 'exponent'}); "
+                                 f"{name}.{k}[{int(bad[0])}] = {float(arrays[k][bad[0]])!r}")
+        lo, hi = real(f"{name}.lo", b["lo"]), real(f"{name}.hi", b["hi"])
+        if lo > hi:
+            raise ValueError(f"{name}.lo must be <= {name}.hi ({hi!r}), got {lo!r}")
+        blocks.append(RuleSet.from_dict(b))
+    if not any(k[0] == "velocity" for k in keys):
+        raise ValueError("blocks must hold at least one velocity rule set")
+    if (("position", 0) in keys) != ("position" in inputs):
+        raise ValueError(f"inputs {inputs!r} and the rule sets {sorted(keys)} disagree: a "
+                         f"position rule set exactly when inputs has 'position'")
+    positive("delta_", d["delta_"], "N")
+    choice("units", d["units"], ("nominal", "true"))
+    nonnegative("validation_error", d["validation_error"], allow_none=True)
+    rel = d["relevance"]
+    if not isinstance(rel, dict):
+        raise ValueError(f"relevance must be a dict of relevance results, got {rel!r:.80}")
+    relevance = {}
+    for k, r in rel.items():
+        if not isinstance(r, dict) or any(f not in r for f in ("spread", "null_quantile",
+                                                               "floor", "relevant")):
+            raise ValueError(f"relevance[{k!r}] must be a dict with spread, null_quantile, "
+                             f"floor and relevant, got {r!r:.80}")
+        relevance[k] = Relevance(k, r["spread"], r["null_quantile"], r["floor"], r["relevant"])
+    return d["params"], tuple(inputs), blocks, relevance
 
 
 def save(model, path):

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..data import FrictionData
-from ..validation import integer, positive, real, vector
+from ..validation import finite_array, integer, positive, real, vector
+from ..validation import seed as seed_
 from .membership import bell, default_width
 
 __all__ = ["action_curve", "relevance", "Relevance", "sifm_matrix", "as_data", "GRID_POINTS"]
@@ -124,7 +125,7 @@ def action_curve(x_in, f, grid=None, a=None, b=None):
     f = vector("f", f, size=x_in.size)
     a = default_width(x_in) if a is None else positive("a", a)
     b = 2.0 if b is None else positive("b", b)
-    grid = x_in if grid is None else np.asarray(grid, dtype=float)
+    grid = x_in if grid is None else finite_array("grid", grid)
     scalar = grid.ndim == 0
     out = sifm_matrix(x_in, np.atleast_1d(grid), a, b) @ f
     return float(out[0]) if scalar else out
@@ -215,8 +216,8 @@ def relevance(data, seed=0, *, a=None, b=None, shuffles=50, quantile=0.99, fract
     ----------
     data : FrictionData
         The triples of eq (10).
-    seed : int or numpy.random.Generator, optional
-        Seed of the permutations.
+    seed : int, None or numpy.random.Generator, optional
+        Seed of the permutations (an integer >= 0; None: fresh entropy).
     a : float, optional
         SIFM width (units of each input), > 0; default
         :func:`~testbed.fuzzy.membership.default_width` per input.
@@ -247,6 +248,8 @@ def relevance(data, seed=0, *, a=None, b=None, shuffles=50, quantile=0.99, fract
     (True, False)
     """
     data = as_data(data)
+    if not isinstance(seed, np.random.Generator):
+        seed = seed_("seed", seed)
     b = 2.0 if b is None else positive("b", b)
     a = positive("a", a, allow_none=True)
     shuffles = integer("shuffles", shuffles, ge=10)

@@ -40,7 +40,7 @@ from ..trajectories import SpeedSweep
 from ..validation import integer, positive, real
 from .acquisition import DEFAULT_POLES, AcquisitionRecord, acquire
 from .axes import check_axis
-from .batch import acquire_batch, calibrate_force_constant_batch
+from .batch import _axes, acquire_batch, calibrate_force_constant_batch
 from .calibration import ForceConstantCalibration, calibrate_force_constant
 from .fits import StribeckFit, fit_static
 
@@ -274,11 +274,7 @@ def identify_friction_batch(axes, *, duration: float = DEFAULT_DURATION,
     -------
     list of IdentificationResult
     """
-    axes = list(axes)
-    if not axes:
-        raise TypeError("axes must be a non-empty sequence of testbed axes")
-    for a in axes:
-        check_axis(a)
+    axes = _axes(axes)
     samples = integer("samples", samples, ge=10)
     outliers = real("outliers", outliers, ge=0.0, lt=0.5)
     max_rules = integer("max_rules", max_rules, ge=1)

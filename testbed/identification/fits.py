@@ -15,6 +15,7 @@ around the call so that the bounds stay simple.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -116,6 +117,34 @@ def _hump(v, dfs, vs, delta):
     return stribeck_level(v, 0.0, dfs, vs, delta)
 
 
+#: Allowed starting values of :func:`fit_static` (the fit's own bounds), name -> (lo, lo
+#: inclusive?, hi, unit); ``fs`` must also be >= ``fc`` (checked on its own).
+_X0_RANGES = {"fc": (0.0, True, None, "N"), "fs": (0.0, True, None, "N"),
+              "vs": (0.0, False, None, "m/s"), "B": (0.0, True, None, "N s/m"),
+              "delta": (0.5, True, 10.0, "")}
+
+
+def _static_start(x0):
+    """``x0`` of :func:`fit_static` checked: a dict of known keys with numbers in range."""
+    if x0 is None:
+        return {}
+    if not isinstance(x0, Mapping):
+        raise TypeError(f"x0 must be a dict of starting values (keys fc, fs, vs, B, delta) "
+                        f"or None, got {x0!r} ({type(x0).__name__})")
+    unknown = [k for k in x0 if k not in _X0_RANGES]
+    if unknown:
+        raise ValueError(f"x0 has unknown keys {sorted(map(repr, unknown))}; allowed fc, fs, "
+                         f"vs, B, delta")
+    out = {}
+    for k, val in x0.items():
+        lo, inclusive, hi, unit = _X0_RANGES[k]
+        out[k] = real(f"x0[{k!r}]", val, ge=lo if inclusive else None,
+                      gt=None if inclusive else lo, le=hi, unit=unit)
+    if "fc" in out and "fs" in out and out["fs"] < out["fc"]:
+        raise ValueError(f"x0['fs'] must be >= x0['fc'] ({out['fc']!r} N), got {x0['fs']!r}")
+    return out
+
+
 def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | None = None,
                delta: float | None = None, x0: dict | None = None) -> StribeckFit:
     """Robust least-squares fit of the static Stribeck curve (2) to friction data.
@@ -142,11 +171,27 @@ def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | No
     delta : float or None, optional
         Fix the Stribeck exponent at this value; ``None``: fit it.
     x0 : dict or None, optional
-        Starting values ``{"fc", "fs", "vs", "B", "delta"}`` (any subset).
+        Starting values ``{"fc", "fs", "vs", "B", "delta"}`` (any subset),
+        inside the fit's bounds: ``fc, B >= 0``, ``fs >= fc`` (and >= 0),
+        ``vs > 0``, ``0.5 <= delta <= 10``.
 
     Returns
     -------
     StribeckFit
+
+    Raises
+    ------
+    TypeError, ValueError
+        Bad arguments, naming them (``x0['vs']``); too few data: at least
+        6 samples with ``v != 0`` (5 with ``delta`` fixed), one more than the
+        parameters fitted; data whose ``f`` does not vary (the same value at
+        every moving sample: nothing to identify).
+
+    Notes
+    -----
+    The work is bounded: at most 12 solver runs (6 starting Stribeck
+    velocities, twice when ``f_scale`` is estimated) of at most 500 residual
+    evaluations each.
 
     Examples
     --------
@@ -172,6 +217,13 @@ def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | No
                          f"{n_par} parameters, got {v.size}")
     if not (np.any(v > 0) or np.any(v < 0)):
         raise ValueError("data must contain moving samples")
+    if not np.all(np.isfinite(v)) or not np.all(np.isfinite(f)):
+        raise ValueError("data.v and data.f must be finite")
+    if float(np.ptp(f)) == 0.0:
+        raise ValueError(f"data.f must vary: it is {float(f[0])!r} N at all {f.size} moving "
+                         f"samples, which no Stribeck curve (f changes sign with v, "
+                         f"fc + B |v| grows with speed) fits; the parameters are not "
+                         f"identifiable")
     # linear Coulomb + viscous start
     A = np.column_stack([np.sign(v), v])
     (fc0, B0), *_ = np.linalg.lstsq(A, f, rcond=None)
@@ -180,10 +232,7 @@ def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | No
     vlo, vhi = float(np.percentile(av, 5)), float(np.percentile(av, 95))
     vlo = max(vlo, 1e-12)
     vhi = max(vhi, 1.01 * vlo)
-    x0 = {} if x0 is None else dict(x0)
-    unknown = set(x0) - {"fc", "fs", "vs", "B", "delta"}
-    if unknown:
-        raise ValueError(f"x0 has unknown keys {sorted(unknown)}; allowed fc, fs, vs, B, delta")
+    x0 = _static_start(x0)
     d0 = x0.get("delta", 2.0) if delta is None else delta
     starts_vs = [x0["vs"]] if "vs" in x0 else list(np.geomspace(vlo, vhi, 6))
     fc_s = x0.get("fc", fc0)
