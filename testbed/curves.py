@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .validation import finite_array
+
 __all__ = ["model_curve"]
 
 
@@ -43,7 +45,13 @@ def model_curve(model, v, x_range=None):
     ndarray
         ``predict(v)``, or the mean over the positions of ``predict(v, x)``.
     """
+    if not callable(getattr(model, "predict", None)) or not hasattr(model, "inputs"):
+        raise TypeError(f"model must have inputs and predict(v[, x]) (a fitted "
+                        f"FuzzyFrictionModel), got {type(model).__name__}")
+    v = finite_array("v", v, unit="m/s")
     if len(model.inputs) == 1:
         return model.predict(v)
+    if x_range is None:
+        raise ValueError("x_range (m) is required: this model uses position")
     xs = np.linspace(x_range[0], x_range[1], 101)
     return np.mean([model.predict(v, np.full_like(v, xx)) for xx in xs], axis=0)

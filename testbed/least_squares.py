@@ -42,16 +42,29 @@ def least_squares(X, y, names=("X", "y")):
 
     Raises
     ------
+    TypeError
+        ``X`` or ``y`` holds something other than numbers (strings, ...).
     ValueError
         ``X`` and ``y`` have different numbers of rows.
     """
-    X = np.asarray(X, dtype=float)
+    X, y = (_floats(name, a) for name, a in zip(names, (X, y)))
     if X.ndim == 1:
         X = X[:, None]
-    y = np.asarray(y, dtype=float).ravel()
+    y = y.ravel()
     if X.shape[0] != y.size:
         raise ValueError(f"{names[0]} must have one row per entry of {names[1]} ({y.size}), "
                          f"got {X.shape[0]} rows")
     ok = np.all(np.isfinite(X), axis=1) & np.isfinite(y)
     sol, *_ = np.linalg.lstsq(X[ok], y[ok], rcond=None)
     return sol
+
+
+def _floats(name, a):
+    """``a`` as a float array (NaN and infinities kept: their rows are dropped)."""
+    if isinstance(a, (str, bytes)):
+        raise TypeError(f"{name} must be an array of real numbers, got {a!r:.80} (str)")
+    try:
+        return np.asarray(a, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of real numbers, got {a!r:.80} "
+                        f"({type(a).__name__})") from None

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .validation import finite_array
+
 __all__ = ["MAD_TO_SIGMA", "mad_scale", "median_abs"]
 
 #: The median absolute deviation of a normal law times this is its standard deviation.
@@ -22,11 +24,12 @@ def mad_scale(r) -> float:
 
     Equals the standard deviation for normally distributed ``r`` and ignores
     up to half the samples as outliers.  Returns 0.0 for constant ``r``.
+    ``r`` must hold finite real numbers (TypeError/ValueError naming ``r``).
     """
-    r = np.asarray(r, dtype=float)
+    r = finite_array("r", r)
     return MAD_TO_SIGMA * float(np.median(np.abs(r - np.median(r))))
 
 
 def median_abs(r) -> float:
     """Robust scale of residuals about zero: ``1.4826 * median(|r|)``."""
-    return MAD_TO_SIGMA * float(np.median(np.abs(np.asarray(r, dtype=float))))
+    return MAD_TO_SIGMA * float(np.median(np.abs(finite_array("r", r))))

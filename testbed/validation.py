@@ -213,7 +213,13 @@ def vector(name: str, value, *, size=None, min_size: int = 0, unit: str = "",
 
 
 def _numeric(what, value) -> np.ndarray:
-    """``np.asarray(value)`` if it holds real numbers only; TypeError starting with ``what``."""
+    """``np.asarray(value)`` if it holds real numbers only; TypeError starting with ``what``.
+
+    A list or tuple with a bool entry is refused too (numpy would make it 1.0)."""
+    if isinstance(value, (list, tuple)):
+        flags = [e for e in value if isinstance(e, (bool, np.bool_))]
+        if flags:
+            raise TypeError(f"{what}, got an entry {_show(flags[0])}")
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError):
@@ -274,10 +280,6 @@ def finite_array(name: str, value, *, unit: str = "") -> np.ndarray:
     else:
         if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
             raise TypeError(f"{what}, got {_show(value)}")
-        if isinstance(value, (list, tuple)):      # numpy would turn a bool entry into 1.0
-            flags = [e for e in value if isinstance(e, (bool, np.bool_))]
-            if flags:
-                raise TypeError(f"{what}, got an entry {_show(flags[0])}")
         arr = np.asarray(_numeric(what, value), dtype=float)
     if not np.all(np.isfinite(arr)):
         i = int(np.flatnonzero(~np.isfinite(arr.ravel()))[0])

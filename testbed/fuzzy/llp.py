@@ -134,13 +134,19 @@ def piecewise_linear(x, y, delta, approximation="mean-square", *, samples=None, 
     return out
 
 
+#: Cap on the 25 % raises of ``delta`` in :func:`rule_llps` (1.25**60 = 6.5e5).
+MAX_RAISES = 60
+
+
 def rule_llps(grid, curve, delta, samples, approximation, min_samples, max_rules):
     """The LLPs one TSK rule set starts from (one rule per LLP).
 
     :func:`piecewise_linear` with a minimum support of
     ``min(min_samples, n // 2)`` of the ``n`` data ``samples`` per interval;
     while there are more than ``max_rules`` LLPs, ``delta`` is raised by 25 %
-    steps.  A single LLP over at least twice the minimum support is split at
+    steps, at most :data:`MAX_RAISES` times (then to the curve's range, where
+    one line suffices, unless the minimum support still splits it): the work
+    is bounded by ``MAX_RAISES + 1`` segmentations.  A single LLP over at least twice the minimum support is split at
     the median sample into two halves (same line): one line cannot show a
     Stribeck dip, and the action curve is least reliable near ``v = 0``;
     validation pruning removes the second rule when the data do not support it.
@@ -165,9 +171,15 @@ def rule_llps(grid, curve, delta, samples, approximation, min_samples, max_rules
     d = delta
     kw = dict(samples=samples, min_samples=min(min_samples, max(samples.size // 2, 1)))
     pieces = piecewise_linear(grid, curve, d, approximation, **kw)
+    raised = 0
     while len(pieces) > max_rules:
-        d *= 1.25
+        raised += 1
+        # bounded work: after MAX_RAISES steps jump to delta = the curve's range, at
+        # which one line meets the accuracy (RMS and max error are <= the range)
+        d = d * 1.25 if raised < MAX_RAISES else max(d * 1.25, float(np.ptp(curve)))
         pieces = piecewise_linear(grid, curve, d, approximation, **kw)
+        if raised >= MAX_RAISES:
+            break
     if len(pieces) == 1 and samples.size >= 2 * kw["min_samples"] and max_rules >= 2:
         # one line cannot show a Stribeck dip, and the action curve is least
         # reliable near v = 0: start from two halves and let validation prune

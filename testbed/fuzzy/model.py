@@ -232,7 +232,10 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         Parameters
         ----------
         data : FrictionData
-            The triples of eq (10) (or an ``(x, v, f)`` tuple), N or N m.
+            The triples of eq (10) (or an ``(x, v, f)`` tuple), N or N m: at
+            least 20 samples with ``v != 0``
+            (:data:`~testbed.fuzzy.pipeline.MIN_SAMPLES`) and 2 distinct
+            non-zero velocities.
 
         Returns
         -------
@@ -243,7 +246,17 @@ class FuzzyFrictionModel(ModelIO, Estimator):
         ------
         TypeError, ValueError
             For bad hyperparameters or data (for example a single distinct
-            velocity), naming the parameter and its value.
+            velocity, or fewer than 20 moving samples), naming the parameter
+            and its value; and for a fit whose output over a direction's data
+            range exceeds 3 x the data's max |f|
+            (:func:`~testbed.fuzzy.pipeline.check_overshoot`).  The model is
+            left as it was (unfitted, or with its previous fit).
+
+        Notes
+        -----
+        The work is bounded: at most ``epochs`` training epochs, and at most
+        61 segmentations per rule set while ``max_rules`` is enforced
+        (:func:`~testbed.fuzzy.llp.rule_llps`).
         """
         p = self._validated_params()
         data = as_data(data)
@@ -458,7 +471,8 @@ def build_fuzzy_model(data, delta=None, **kw):
     Parameters
     ----------
     data : FrictionData
-        Triples of eq (10), N or N m.
+        Triples of eq (10), N or N m; at least 20 samples with ``v != 0``
+        (see :meth:`FuzzyFrictionModel.fit`).
     delta : float, optional
         LLP accuracy, N (or N m), > 0; default (None)
         ``max(0.01 * range(f), 0.75 * sigma)``, ``sigma`` the data's robust noise

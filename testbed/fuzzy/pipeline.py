@@ -14,11 +14,21 @@ from typing import NamedTuple
 import numpy as np
 
 from .llp import default_delta, rule_llps
-from .rules import from_llps
+from .rules import from_llps, predict
 from .sifm import relevance_core, velocity_curves
 from .training import train
 
 __all__ = ["fit_rule_sets", "Fitted"]
+
+
+#: The fewest samples with ``v != 0`` a fuzzy model is fitted from: below it the
+#: robust fit can predict 0 N everywhere and the lines of a few rules extrapolate
+#: far beyond the data between samples.
+MIN_SAMPLES = 20
+
+#: How far the fitted model may go between samples: over each velocity rule set's
+#: data range its output must stay within ``OVERSHOOT`` times the data's max |f|.
+OVERSHOOT = 3.0
 
 
 class Fitted(NamedTuple):
@@ -51,14 +61,19 @@ def fit_rule_sets(data, p):
     Raises
     ------
     ValueError
-        Fewer than 2 distinct non-zero velocities, or ``delta=None`` with a
-        constant f.
+        Fewer than :data:`MIN_SAMPLES` samples with ``v != 0``, fewer than 2
+        distinct non-zero velocities, ``delta=None`` with a constant f, or a
+        fitted model that leaves the data's range (:func:`check_overshoot`).
     """
     v_all, x_all, f_all = data.v, data.x, data.f
     nz_unique = np.unique(v_all[v_all != 0.0]).size
     if nz_unique < 2:
         raise ValueError(f"data.v must hold at least 2 distinct non-zero velocities, got "
                          f"{nz_unique}")
+    moving = int(np.count_nonzero(v_all))
+    if moving < MIN_SAMPLES:
+        raise ValueError(f"data must hold at least {MIN_SAMPLES} samples with v != 0 to fit a "
+                         f"fuzzy model, got {moving}")
     q = np.quantile(f_all, [0.01, 0.99])
     frange = float(q[1] - q[0])
     if p["delta"] is None and not frange > 0.0:
@@ -98,5 +113,35 @@ def fit_rule_sets(data, p):
             blocks, data, training=p["training"], epochs=p["epochs"],
             validation_fraction=p["validation_fraction"], seed=p["seed"],
             patience=p["patience"], prune_tolerance=p["prune_tolerance"])
+    check_overshoot(blocks, f_all, p["training"])
     inputs = ("position", "velocity") if use_position else ("velocity",)
     return Fitted(blocks, inputs, rel, curves, llps, delta, history, validation_error)
+
+
+def check_overshoot(blocks, f, training):
+    """Refuse a fit whose velocity output overshoots the data between samples.
+
+    Each velocity rule set is evaluated on 401 points over its data range
+    ``[lo, hi]``; the largest ``|F|`` must stay within :data:`OVERSHOOT` times
+    ``max |f|`` of the data (a friction model fitted to the data has no reason
+    to exceed it there).
+
+    Raises
+    ------
+    ValueError
+        Naming the rule set, the value reached and the bound.
+    """
+    fmax = float(np.max(np.abs(f)))
+    for b in blocks:
+        if b.input != "velocity" or not b.m:
+            continue
+        grid = np.linspace(b.lo, b.hi, 401)
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = predict([b], grid, np.zeros_like(grid))
+        peak = float(np.max(np.abs(out)))
+        if not peak <= OVERSHOOT * fmax:
+            side = "v > 0" if b.side > 0 else "v < 0"
+            raise ValueError(f"the fuzzy fit (training={training!r}) reaches |F| = {peak:.4g} N "
+                             f"between the samples for {side}, more than {OVERSHOOT:g} x the "
+                             f"data's max |f| = {fmax:.4g} N: too few or too scattered data for "
+                             f"this model; give more samples, or training='hybrid'/'robust'")

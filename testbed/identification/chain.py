@@ -35,6 +35,7 @@ import numpy as np
 
 from ..data import FrictionData
 from ..fuzzy import FuzzyFrictionModel, build_fuzzy_model
+from ..fuzzy.pipeline import MIN_SAMPLES
 from ..observer import FrictionObserver
 from ..trajectories import SpeedSweep
 from ..validation import integer, positive, real
@@ -72,6 +73,16 @@ def _sweep_parameters(axis):
     except (AttributeError, KeyError):
         raise ValueError(f"axis.kind must be one of {sorted(SWEEP)}, got "
                          f"{getattr(axis, 'kind', None)!r}") from None
+
+
+def _samples(samples):
+    """``samples`` of the chain: an integer >= 10 (acquire's minimum) and at least the
+    fuzzy fit's :data:`~testbed.fuzzy.pipeline.MIN_SAMPLES` (checked before running)."""
+    samples = integer("samples", samples, ge=10)
+    if samples < MIN_SAMPLES:
+        raise ValueError(f"samples must be an integer >= {MIN_SAMPLES} (the fuzzy fit's "
+                         f"minimum), got {samples!r}")
+    return samples
 
 
 def identification_sweep(axis, duration: float, levels: int = DEFAULT_LEVELS) -> SpeedSweep:
@@ -198,7 +209,7 @@ def identify_friction(axis, *, duration: float = DEFAULT_DURATION,
     duration : float, optional
         Acquisition length, s (the calibration runs before it, about 5 s more).
     samples : int, optional
-        Number of (x, v, f) triples, >= 10.
+        Number of (x, v, f) triples, >= 20 (the fuzzy fit's minimum).
     outliers : float, optional
         Fraction of the triples replaced by gross outliers, in [0, 0.5).
     seed : int, optional
@@ -227,7 +238,8 @@ def identify_friction(axis, *, duration: float = DEFAULT_DURATION,
         A bad argument, or a duration too short for the sweep.
     """
     check_axis(axis)
-    samples = integer("samples", samples, ge=10)
+    integer("seed", seed, ge=0)          # checked before running (the fuzzy fit needs an int)
+    samples = _samples(samples)
     outliers = real("outliers", outliers, ge=0.0, lt=0.5)
     max_rules = integer("max_rules", max_rules, ge=1)
     delta = positive("delta", delta, "N", allow_none=True)
@@ -275,7 +287,7 @@ def identify_friction_batch(axes, *, duration: float = DEFAULT_DURATION,
     list of IdentificationResult
     """
     axes = _axes(axes)
-    samples = integer("samples", samples, ge=10)
+    samples = _samples(samples)
     outliers = real("outliers", outliers, ge=0.0, lt=0.5)
     max_rules = integer("max_rules", max_rules, ge=1)
     delta = positive("delta", delta, "N", allow_none=True)
@@ -283,6 +295,8 @@ def identify_friction_batch(axes, *, duration: float = DEFAULT_DURATION,
     if len(seeds) != len(axes):
         raise ValueError(f"seed must be one value or one per axis ({len(axes)}), "
                          f"got {len(seeds)}")
+    for i, s in enumerate(seeds):
+        integer("seed" if s is seed else f"seed[{i}]", s, ge=0)
     kind = axes[0].kind
     _sweep_parameters(axes[0])
     load = KNOWN_FORCE[kind] if known_force is None else real("known_force", known_force,
