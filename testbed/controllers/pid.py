@@ -28,11 +28,13 @@ _METHODS = ("tustin", "zoh")
 
 #: Ranges of :meth:`PID.design` (documented there): ``crossover_hz * period`` at least
 #: ``_MIN_CROSSOVER``, ``integral_ratio`` and ``filter_ratio`` at most ``_MAX_RATIO``,
+#: ``mass_nominal``, ``force_constant_nominal`` each in ``_MAGNITUDE``,
 #: ``mass_nominal / force_constant_nominal`` in ``_SCALE`` (kg A/N), ``B_nominal *
 #: period / mass_nominal`` at most ``_MAX_VISCOUS_STEPS``.
 _MIN_CROSSOVER = 1e-6
 _MAX_RATIO = 1e6
 _SCALE = (1e-9, 1e6)
+_MAGNITUDE = (1e-100, 1e100)
 _MAX_VISCOUS_STEPS = 1e6
 
 
@@ -303,11 +305,11 @@ class PID(Controller):
         Parameters
         ----------
         mass_nominal : float
-            m_N, kg (kg m^2), > 0, with ``mass_nominal /
+            m_N, kg (kg m^2), in [1e-100, 1e100], with ``mass_nominal /
             force_constant_nominal`` in [1e-9, 1e6] kg A/N (outside it the
             margins of the discrete loop are not computed reliably).
         force_constant_nominal : float
-            phi_N, N/A (N m/A), > 0.
+            phi_N, N/A (N m/A), in [1e-100, 1e100].
         B_nominal : float
             Viscous coefficient, N s/m (N m s/rad), >= 0, with
             ``B_nominal * period / mass_nominal <= 1e6``.
@@ -374,6 +376,12 @@ class PID(Controller):
                                ("filter_ratio", r_f, filter_ratio)):
             if r > _MAX_RATIO:
                 raise ValueError(f"{name} must be <= {_MAX_RATIO:g}, got {given!r}")
+        for name, val, given, unit in (("mass_nominal", m, mass_nominal, "kg"),
+                                       ("force_constant_nominal", phi, force_constant_nominal,
+                                        "N/A")):
+            if not _MAGNITUDE[0] <= val <= _MAGNITUDE[1]:
+                raise ValueError(f"{name} must be in [{_MAGNITUDE[0]:g}, {_MAGNITUDE[1]:g}] "
+                                 f"{unit}, got {given!r}")
         scale = m / phi
         if not _SCALE[0] <= scale <= _SCALE[1]:
             raise ValueError(f"mass_nominal / force_constant_nominal must be in "
