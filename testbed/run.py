@@ -186,7 +186,8 @@ class Run:
             "rms_current": float(np.sqrt(np.mean(i ** 2))) if i.size else math.nan,
             "max_current": float(np.max(np.abs(i))) if i.size else math.nan,
             "saturated_fraction": float(np.mean(self.saturated[w])) if e.size else math.nan,
-            "parameters_final": None if self.parameters is None else self.parameters[-1].copy(),
+            "parameters_final": (None if self.parameters is None or len(self.parameters) == 0
+                                 else self.parameters[-1].copy()),
             "parameters_ideal": self.ideal_parameters(),
             "diverged": self.diverged,
         }

@@ -50,7 +50,7 @@ from typing import NamedTuple
 
 from numba.extending import register_jitable
 
-from .laws import CoulombViscous, FrictionLaw, LuGre, Ripple, Stribeck
+from .laws import G_FLOOR, CoulombViscous, FrictionLaw, LuGre, Ripple, Stribeck
 from .stribeck import kernel_level, kernel_terms
 
 __all__ = ["Program", "pack", "law_force", "carry_state", "bristle_deflections", "G_FLOOR",
@@ -62,9 +62,6 @@ _LUGRE_SIZE = 12
 _HARMONIC_SIZE = 4
 _SLIDE_SIZE = 7
 
-#: LuGre's g(v) is kept at least ``G_FLOOR * fs`` (N): with ``fc = 0`` it would
-#: underflow to 0 at speed and the bristle rate |v| / g would divide by zero.
-G_FLOOR = 1e-12
 
 
 class Program(NamedTuple):

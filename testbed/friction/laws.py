@@ -39,6 +39,10 @@ __all__ = ["FrictionLaw", "CoulombViscous", "Stribeck", "LuGre", "Ripple", "Fric
 VS_MIN = 1e-9
 #: Largest Stribeck exponent accepted (the literature uses 0.5-2; 100 is a step).
 DELTA_MAX = 100.0
+#: LuGre's g(v) is kept at least ``G_FLOOR * fs`` (N) in the bristle dynamics (the
+#: kernel and the law's own methods): with ``fc = 0`` it would underflow to 0 at
+#: speed and the bristle rate |v| / g would divide by zero.
+G_FLOOR = 1e-12
 #: Smallest LuGre static level accepted, N (N m): the kernel keeps g(v) >= 1e-12 fs,
 #: and the bristle rate |v| / g must stay finite up to |v| = 1e10.
 FS_MIN = 1e-100
@@ -336,9 +340,15 @@ class LuGre(FrictionLaw):
         """Stribeck level ``g(v)`` in newtons: a float for a float ``v``, else an array."""
         return stribeck_level(v, self.fc, self.fs, self.vs, self.delta)
 
+    def _g_floored(self, v: float) -> float:
+        """``g(v)`` kept at least ``G_FLOOR * fs``, as the kernel keeps it."""
+        g = self.g(float(v))
+        floor = G_FLOOR * self.fs
+        return g if g > floor else floor
+
     def zdot(self, v: float, z: float) -> float:
-        """Right-hand side of eq (4), m/s."""
-        return v - self.sigma0 * abs(v) * z / self.g(float(v))
+        """Right-hand side of eq (4), m/s (with g(v) floored as in the kernel)."""
+        return v - self.sigma0 * abs(v) * z / self._g_floored(v)
 
     def force(self, x, v, z=0.0):
         return self.sigma0 * z + self.sigma1 * self.zdot(v, z) + self.B * v
@@ -346,7 +356,7 @@ class LuGre(FrictionLaw):
     def update(self, x, v, z, h):
         if v == 0.0:
             return z
-        g = self.g(float(v))
+        g = self._g_floored(v)
         zss = (g if v > 0 else -g) / self.sigma0
         return zss + (z - zss) * math.exp(-self.sigma0 * abs(v) * h / g)
 

@@ -151,6 +151,13 @@ def train(blocks, data, *, training, epochs, validation_fraction, seed, patience
     """
     robust = training == "robust"
     if validation_fraction > 0.0 and len(data) >= 10:
+        n = len(data)
+        n_val = int(round(validation_fraction * n))
+        if n_val < 2 or n - n_val < 2:
+            raise ValueError(
+                f"validation_fraction must leave at least 2 samples on each side of the "
+                f"split: with {n} samples use a value in [{2.5 / n:.3g}, 0.5], or 0 for no "
+                f"hold-out, got {validation_fraction!r} ({n_val} validation samples)")
         train_set, val = data.train_validation_split(validation_fraction, seed=seed)
     else:
         train_set, val = data, None
