@@ -67,6 +67,10 @@ class _Slow(Exception):
     pass
 
 
+class _OutOfTime(BaseException):
+    """The family's --budget is spent: stop drawing (the cases run so far are reported)."""
+
+
 def _alarm(signum, frame):
     raise _Slow()
 
@@ -77,8 +81,9 @@ def _signature(outcome):
     return f"{outcome.kind}: {text[:160]}"
 
 
-def run_family(name, n, seed, timeout):
-    """Run ``n`` generated cases of family ``name``; return (counts, failures)."""
+def run_family(name, n, seed, timeout, budget=None):
+    """Run ``n`` generated cases of family ``name`` (fewer if ``budget`` wall seconds run
+    out); return (counts, crashes, failures, refusals, slowest)."""
     strategy, runner = FAMILIES[name]
     counts = collections.Counter()
     crashes = collections.Counter()
@@ -91,6 +96,9 @@ def run_family(name, n, seed, timeout):
               suppress_health_check=list(HealthCheck), derandomize=False)
     @given(strategy)
     def case(spec):
+        if stop["out"] or (budget is not None and time.perf_counter() - start > budget):
+            stop["out"] = True
+            raise _OutOfTime()
         signal.setitimer(signal.ITIMER_REAL, timeout)
         t0 = time.perf_counter()
         try:
@@ -113,7 +121,12 @@ def run_family(name, n, seed, timeout):
             failures[_signature(out)].append((out.detail, spec))
 
     signal.signal(signal.SIGALRM, _alarm)
-    case()
+    stop = {"out": False}
+    start = time.perf_counter()
+    try:
+        case()
+    except _OutOfTime:
+        pass
     return counts, crashes, failures, refusals, slowest
 
 
@@ -124,6 +137,8 @@ def main(argv=None):
     ap.add_argument("--family", nargs="+", choices=list(FAMILIES), default=list(FAMILIES))
     ap.add_argument("--timeout", type=float, default=30.0,
                     help="wall seconds a case may take before it counts as slow")
+    ap.add_argument("--budget", type=float, default=None,
+                    help="wall seconds per family; stop drawing then (the count says how many ran)")
     ap.add_argument("--json", help="write the table and every failure to this file")
     ap.add_argument("--refusals", action="store_true", help="list the distinct refusals too")
     args = ap.parse_args(argv)
@@ -131,10 +146,11 @@ def main(argv=None):
         ap.error("--n must be >= 1")
 
     rows, report = [], {}
+    print(f"fuzz_configs: --n {args.n} --seed {args.seed}", flush=True)
     for name in args.family:
         t0 = time.perf_counter()
         counts, crashes, failures, refusals, slowest = run_family(name, args.n, args.seed,
-                                                                  args.timeout)
+                                                                  args.timeout, args.budget)
         wall = time.perf_counter() - t0
         rows.append((name, counts, crashes, wall))
         report[name] = {"counts": dict(counts), "crashes": dict(crashes), "wall_s": wall,
@@ -143,34 +159,43 @@ def main(argv=None):
                         "refusals": dict(refusals),
                         "slowest": [{"wall_s": w, "kind": k, "spec": repr(sp)}
                                     for w, k, sp in slowest]}
-        print(f"{name}: {sum(counts.values())} cases in {wall:.0f} s", file=sys.stderr, flush=True)
+        _print_family(name, report[name], args.refusals)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(report, fh, indent=1)
+    print()
+    print(_table(rows), flush=True)
 
-    print(f"\nfuzz_configs: --n {args.n} --seed {args.seed}\n")
-    head = f"| family | cases | " + " | ".join(COLUMNS) + " | crashes by type | wall s |"
-    print(head)
-    print("| --- | ---: | " + " | ".join("---:" for _ in COLUMNS) + " | --- | ---: |")
+
+def _table(rows):
+    head = "| family | cases | " + " | ".join(COLUMNS) + " | crashes by type | wall s |"
+    lines = [head, "| --- | ---: | " + " | ".join("---:" for _ in COLUMNS) + " | --- | ---: |"]
     for name, counts, crashes, wall in rows:
         by_type = ", ".join(f"{k} {v}" for k, v in crashes.most_common()) or "-"
-        print(f"| {name} | {sum(counts.values())} | "
-              + " | ".join(str(counts.get(c, 0)) for c in COLUMNS)
-              + f" | {by_type} | {wall:.0f} |")
-    for name in args.family:
-        fails = report[name]["failures"]
-        if fails:
-            print(f"\n## {name}: distinct failures")
-            for sig, items in sorted(fails.items(), key=lambda kv: -len(kv[1])):
-                print(f"\n- {len(items)} x {sig}\n  first: {items[0]['detail'][:300]}\n"
-                      f"  spec: {items[0]['spec']}")
-        print(f"\n## {name}: slowest cases")
-        for row in report[name]["slowest"]:
-            print(f"- {row['wall_s']:.2f} s ({row['kind']}): {row['spec']}")
-        if args.refusals and report[name]["refusals"]:
-            print(f"\n## {name}: refusals")
-            for sig, c in sorted(report[name]["refusals"].items(), key=lambda kv: -kv[1]):
-                print(f"- {c} x {sig}")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(report, fh, indent=1)
+        lines.append(f"| {name} | {sum(counts.values())} | "
+                     + " | ".join(str(counts.get(c, 0)) for c in COLUMNS)
+                     + f" | {by_type} | {wall:.0f} |")
+    return "\n".join(lines)
+
+
+def _print_family(name, rep, refusals):
+    """One family's row, distinct failures, slowest cases (and refusals), as it finishes."""
+    counts = collections.Counter(rep["counts"])
+    print("\n" + _table([(name, counts, collections.Counter(rep["crashes"]), rep["wall_s"])]))
+    fails = rep["failures"]
+    if fails:
+        print(f"\n## {name}: distinct failures")
+        for sig, items in sorted(fails.items(), key=lambda kv: -len(kv[1])):
+            print(f"\n- {len(items)} x {sig}\n  first: {items[0]['detail'][:300]}\n"
+                  f"  spec: {items[0]['spec']}")
+    print(f"\n## {name}: slowest cases")
+    for row in rep["slowest"]:
+        print(f"- {row['wall_s']:.2f} s ({row['kind']}): {row['spec']}")
+    if refusals and rep["refusals"]:
+        print(f"\n## {name}: refusals")
+        for sig, c in sorted(rep["refusals"].items(), key=lambda kv: -kv[1]):
+            print(f"- {c} x {sig}")
+    sys.stdout.flush()
 
 
 if __name__ == "__main__":
