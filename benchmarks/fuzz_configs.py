@@ -18,7 +18,8 @@ family's runner:
 * ``static``  - ``fit_static`` on generated data sets.
 
 It prints one row per family: ran cleanly, refused clearly (a ValueError or
-TypeError naming a parameter), crashed (by exception type), NaN, MuJoCo reset,
+TypeError naming a parameter), refused unclearly (one naming none), crashed
+(by exception type), NaN, MuJoCo reset,
 invariant broken, not restorable, too slow (a case that exceeds ``--timeout``
 wall seconds is stopped and counted), then the distinct failures with a count
 and one spec each (the spec is a reproducer: ``tests/_strategies.py`` builds
@@ -60,7 +61,7 @@ FAMILIES = {
     "static": (S.static_specs(), S.run_static),
 }
 
-COLUMNS = ("ok", "refused", "crash", "nan", "reset", "invariant", "restore", "slow")
+COLUMNS = ("ok", "refused", "unclear", "crash", "nan", "reset", "invariant", "restore", "slow")
 
 
 class _Slow(Exception):
@@ -115,7 +116,7 @@ def run_family(name, n, seed, timeout, budget=None):
         counts[out.kind] += 1
         if out.kind == "crash":
             crashes[out.detail.split(":")[0]] += 1
-        if out.kind == "refused":
+        if out.kind in ("refused", "unclear"):
             refusals[_signature(out)] += 1
         if not out.fine:
             failures[_signature(out)].append((out.detail, spec))

@@ -21,10 +21,13 @@ A runner (``run_plant``, ``run_loop``, ``run_design``, ``run_fuzzy``,
 * ``ok`` - ran, every output finite, every invariant held;
 * ``refused`` - a ValueError/TypeError whose message names one of the call's
   parameters (a clear refusal of an edge case: allowed, but counted);
+* ``unclear`` - a ValueError/TypeError that names none of the call's parameters;
 * ``crash`` - any other exception (``detail`` = its type and message);
 * ``nan`` - a non-finite output (position, current, friction, prediction);
-* ``reset`` - MuJoCo's instability guard reset the simulation (its warning
-  counters, or ``data.time`` restarting) without the library saying so;
+* ``reset`` - MuJoCo's instability guard reset the simulation or zeroed the
+  control (its warning counters, or ``data.time`` restarting) without the
+  library saying so (an exception or ``run.diverged`` naming the instability
+  counts as ``refused``: reported);
 * ``invariant`` - a physical invariant failed (friction bound, sign, energy);
 * ``restore`` - the axis did not continue exactly after ``restore``.
 """
@@ -45,7 +48,7 @@ import testbed as tb
 # --------------------------------------------------------------------------
 # outcomes
 
-KINDS = ("ok", "refused", "crash", "nan", "reset", "invariant", "restore")
+KINDS = ("ok", "refused", "unclear", "crash", "nan", "reset", "invariant", "restore")
 
 
 class Outcome(NamedTuple):
@@ -61,14 +64,34 @@ class Outcome(NamedTuple):
 
 
 def classify_exception(exc: BaseException, names) -> Outcome:
-    """``refused`` for a ValueError/TypeError naming one of ``names``; ``crash`` otherwise."""
+    """``refused`` for a ValueError/TypeError naming one of ``names`` (the call's parameters
+    as the user wrote them); ``unclear`` for one that names none; ``crash`` otherwise."""
     msg = str(exc)
     if type(exc) in (ValueError, TypeError) or (isinstance(exc, (ValueError, TypeError))
                                                  and type(exc).__module__.startswith("testbed")):
         for name in names:
             if re.search(rf"(?<![\w.]){re.escape(name)}(?![\w])", msg):
                 return Outcome("refused", f"{type(exc).__name__}: {msg}")
+        return Outcome("unclear", f"{type(exc).__name__}: {msg}")
     return Outcome("crash", f"{type(exc).__name__}: {msg}")
+
+
+#: Words by which the library reports an instability it detected (a fixed reset is one).
+_REPORTED = re.compile(r"mujoco|unstable|instabilit|reset|diverg|non-finite|huge", re.I)
+
+
+def reported(text) -> bool:
+    """Whether an exception message or ``run.diverged`` names a detected instability."""
+    return bool(text) and bool(_REPORTED.search(str(text)))
+
+
+def classify_step_exception(exc, names) -> Outcome:
+    """Like :func:`classify_exception`, and an exception that reports the instability it
+    detected (MuJoCo's reset turned into an error, as issue 11 asks) counts as refused."""
+    out = classify_exception(exc, names)
+    if out.kind == "crash" and reported(exc):
+        return Outcome("refused", f"reported: {type(exc).__name__}: {exc}")
+    return out
 
 
 def _finite(*values) -> bool:
@@ -349,7 +372,7 @@ def run_plant(spec, invariants=True) -> Outcome:
                                                 f"{abs(axis.v)!r} under friction alone")
                 v_prev = axis.v
     except Exception as exc:  # noqa: BLE001 - classified
-        return classify_exception(exc, names | {"current"})
+        return classify_step_exception(exc, names | {"current"})
     finally:
         axis.close()
     return Outcome("ok")
@@ -498,7 +521,7 @@ def fuzzy_specs(draw, min_n=2, max_n=300):
 
 _FUZZY_NAMES = {"data", "x", "v", "f", "delta", "approximation", "training", "epochs",
                 "validation_fraction", "seed", "a", "b", "tsk_b", "patience", "prune_tolerance",
-                "max_rules", "min_samples", "samples", "velocity", "velocities"}
+                "max_rules", "min_samples"}
 
 
 def run_fuzzy(spec, bound=3.0) -> Outcome:
@@ -553,7 +576,7 @@ def static_specs(draw, min_n=2, max_n=300):
 def run_static(spec) -> Outcome:
     """fit_static on the spec's data: the parameters finite and inside the fit's bounds
     (fc, fs - fc, B >= 0, vs > 0, 0.5 <= delta <= 10), predictions and rms finite."""
-    names = {"data", "loss", "f_scale", "delta", "x0", "samples", "v", "f"}
+    names = {"data", "loss", "f_scale", "delta", "x0", "v", "f"}
     try:
         data = build_data(spec["data"])
         fit = tb.fit_static(data, loss=spec["loss"], f_scale=spec["f_scale"],
@@ -717,7 +740,8 @@ def build_loop(spec):
 
 def run_loop(spec) -> Outcome:
     """simulate(): either all periods with finite records, or stopped with a reason;
-    MuJoCo never reset (its warnings, its clock); the metrics computable."""
+    MuJoCo never reset silently (its warnings, its clock: a reset ``run.diverged`` or an
+    exception names is reported, not silent); the metrics computable."""
     names = _plant_names(spec["plant"]) | {"k1", "k2", "kp", "ki", "kd", "period", "gamma",
                                            "output_limit", "current_limit", "duration",
                                            "friction_model", "feedforward", "amplitude",
@@ -738,10 +762,10 @@ def run_loop(spec) -> Outcome:
             met = run.metrics()
     except Exception as exc:  # noqa: BLE001
         axis.close()
-        return classify_exception(exc, names)
+        return classify_step_exception(exc, names)
     try:
         resets = mujoco_resets(axis.data)
-        if resets:
+        if resets and not reported(run.diverged):
             return Outcome("reset", f"MuJoCo instability guard fired {resets} time(s); "
                                     f"run.diverged = {run.diverged!r}")
         m = len(run.t)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, event, given, settings
+from hypothesis import HealthCheck, Phase, event, example, given, settings
 from hypothesis import strategies as st
 
 import testbed as tb
@@ -49,6 +49,53 @@ def props(n):
     return settings(max_examples=n, deadline=None, derandomize=True, database=None,
                     phases=(Phase.explicit, Phase.generate),
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+# ---- reproducers of the FINDINGS, pinned as explicit examples (they fail until fixed)
+
+_REFERENCE_LUGRE = ("lugre", {"sigma0": 2e6, "sigma1": 1000.0, "fc": 2.0, "fs": 3.0, "vs": 0.01,
+                              "B": 4.0, "delta": 2.0, "discretization": "advanced"})
+#: F1: the reference stage at the documented minimum mass, 1 A from x = 0.2 m.
+F1_PLANT = {"kind": "linear", "mass": 1e-9, "force_constant": 12.0, "current_limit": 1.0,
+            "timestep": 1e-4, "control_period": 1e-3, "encoder_resolution": None, "noise": None,
+            "seed": 0, "velocity_filter": None, "stroke": None, "integrator": None,
+            "lane": "compiled", "friction": [_REFERENCE_LUGRE], "load": None, "x0": 0.2,
+            "v0": 0.0, "current": {"shape": "constant", "amplitude": 0.0, "hz": 1.0,
+                                   "offset": 1.0}, "periods": 5}
+#: F2: a generated loop (backstepping, literal regressor, fuzzy model, no current limit).
+F2_LOOP = {
+    "plant": {"kind": "linear", "mass": 7.650489897263435, "force_constant": 2.210768160459672,
+              "current_limit": None, "timestep": 5e-05, "control_period": 0.00025,
+              "encoder_resolution": None, "noise": 4.252749396678364e-06, "seed": 191444,
+              "velocity_filter": None, "stroke": None, "integrator": "implicit",
+              "lane": "compiled",
+              "friction": [("lugre", {"sigma0": 55920.89897007756, "sigma1": 2.049387416337286,
+                                      "fc": 0.0, "fs": 8.65980706422727,
+                                      "vs": 0.9999999998207687, "B": 5e-324, "delta": 2.0,
+                                      "discretization": "dcmotor"}),
+                           ("ripple", {"amplitudes": [0.0, 0.9370705823836616],
+                                       "pitch": 0.017249492980116504, "phases": [0.0, 0.0]})],
+              "load": None, "x0": 0.0, "v0": -0.7930753276680482,
+              "current": {"shape": "constant", "amplitude": 1.73, "hz": 10.6, "offset": 0.0},
+              "periods": 250},
+    "controller": {"type": "backstepping", "use_limit": True, "k1": 138.3928012610471,
+                   "r": 1.1885022274370185, "law": "a", "regressor": "literal", "model": "fuzzy",
+                   "structure": "1",
+                   "data": {"kind": "linear", "n": 84,
+                            "curve": {"fc": 0.19336663599556217, "fs": 0.19337663599556218,
+                                      "vs": 0.001, "B": 4.0, "delta": 2.2501049887589373},
+                            "v_lo": 0.016048449909706695, "v_hi": 1.2747736886838372,
+                            "signs": "negative", "noise": 0.0, "ripple": 0.0,
+                            "outliers": 0.0768178996397372, "seed": 5350}},
+    "reference": {"type": "constant", "amplitude": -0.045653298652315266, "omega": 19.17,
+                  "phase": 3.14, "T": 1.8, "t0": 0.37},
+    "max_error": 1.0}
+#: F4: 130 noisy samples of a rotary Stribeck curve, training=None.
+F4_FIT = {"data": {"kind": "rotary", "n": 130,
+                   "curve": {"fc": 0.0455, "fs": 0.161, "vs": 0.0005, "B": 0.0, "delta": 1.06},
+                   "v_lo": 0.0015, "v_hi": 1.05, "signs": "both", "noise": 0.003, "ripple": 0.0,
+                   "outliers": 0.0, "seed": 10},
+          "params": {"training": None}}
 
 
 def check(outcome):
@@ -87,6 +134,7 @@ def test_friction_curves_are_finite_consistent_and_bounded(terms, vs):
                                         "g(v) = 0 once it underflows with fc = 0 (the kernel "
                                         "floors it; testbed/friction/laws.py does not)")
 @props(100)
+@example([("lugre", dict(_REFERENCE_LUGRE[1], fc=0.0))], [0.5])
 @given(S.friction_specs(kind="linear", ripple=False), st.lists(S.lin(-5.0, 5.0), min_size=1,
                                                                max_size=10))
 def test_lugre_update_stays_between_state_and_steady_state(terms, vs):
@@ -157,6 +205,7 @@ def test_plant_open_loop_runs_clean(spec):
                                         "let MuJoCo's instability guard reset the axis "
                                         "silently (testbed/plant/config.py, axis.py)")
 @props(25)
+@example(F1_PLANT)
 @given(S.axis_specs(edges=True, max_periods=150, max_steps=3000))
 def test_plant_at_documented_edges_runs_clean(spec):
     """The same with the documented edges of mass (1e-9, 1e9), timestep (1e-7, 0.1),
@@ -227,6 +276,7 @@ def test_noise_repeats_after_reset_and_across_axes(spec, noise, seed):
                                         "force; its reset is swallowed "
                                         "(testbed/plant/axis.py, simulate.py)")
 @props(20)
+@example(F2_LOOP)
 @given(S.loop_specs())
 def test_closed_loop_runs_clean_or_reports_divergence(spec):
     """PID (with/without feedforward) and adaptive backstepping (every structure, law,
@@ -259,6 +309,7 @@ def test_fuzzy_fit_predicts_finite_friction(spec):
                                         "models predict 5-20x max|f| between the samples "
                                         "(testbed/fuzzy)")
 @props(30)
+@example(F4_FIT)
 @given(S.fuzzy_specs(min_n=40, max_n=300))
 def test_fuzzy_fit_stays_within_three_times_the_data(spec):
     """Inside the data's velocity range |F(v)| <= 3 max|f|: the model interpolates friction
