@@ -65,12 +65,15 @@ class Outcome(NamedTuple):
 
 def classify_exception(exc: BaseException, names) -> Outcome:
     """``refused`` for a ValueError/TypeError naming one of ``names`` (the call's parameters
-    as the user wrote them); ``unclear`` for one that names none; ``crash`` otherwise."""
+    as the user wrote them) as the subject of the refusal (``name must``, ``name=...``,
+    ``name[i] ...``, ``name.attr must``); ``unclear`` for one that names none (a word such
+    as "training" in passing does not count); ``crash`` otherwise."""
     msg = str(exc)
     if type(exc) in (ValueError, TypeError) or (isinstance(exc, (ValueError, TypeError))
                                                  and type(exc).__module__.startswith("testbed")):
         for name in names:
-            if re.search(rf"(?<![\w.]){re.escape(name)}(?![\w])", msg):
+            if name in msg and re.search(rf"(?<![\w.]){re.escape(name)}(\.\w+)?(\[\d+\])?\s*"
+                                         r"(must|=|is |are |:|\(|needs|has|cannot|should)", msg):
                 return Outcome("refused", f"{type(exc).__name__}: {msg}")
         return Outcome("unclear", f"{type(exc).__name__}: {msg}")
     return Outcome("crash", f"{type(exc).__name__}: {msg}")
@@ -142,21 +145,23 @@ LENGTH = {"linear": 0.1, "rotary": 1.0}
 
 
 @st.composite
-def friction_specs(draw, kind="linear", mass=1.0, static_only=False, ripple=None):
+def friction_specs(draw, kind="linear", mass=1.0, static_only=False, ripple=None, laws=None):
     """A friction law spec: a list of terms, each ``(name, params)``.
 
     Ranges (no docstring gives physical ones): fc in [0, 10] S, fs - fc in
     [0, 10] S, B in [0, 50] S s/m, vs log in [1e-5, 1] m/s (edge 1e-9),
     delta in [0.5, 4] (edge 100), sigma0 log in [1e2, 1e8] S/m, sigma1 up to
-    twice the critical bristle damping 2 sqrt(sigma0 m) (at least 1e4 S s/m
-    as upper bound), with S = 1 N (stage) or 0.025 N m (rotary axis).
+    twice the critical bristle damping 2 sqrt(sigma0 m), with S = 1 N (stage)
+    or 0.025 N m (rotary axis).  ``laws`` restricts the term types (of
+    "coulomb", "stribeck", "lugre", "lugre-dcmotor").
     """
     S = FORCE[kind]
     n = draw(st.integers(1, 2))
     terms = []
     for _ in range(n):
-        law = draw(st.sampled_from(("coulomb", "stribeck") if static_only else
-                                   ("coulomb", "stribeck", "lugre", "lugre-dcmotor")))
+        choices = laws or (("coulomb", "stribeck") if static_only else
+                           ("coulomb", "stribeck", "lugre", "lugre-dcmotor"))
+        law = draw(st.sampled_from(choices))
         fc = draw(st.one_of(st.just(0.0), lin(0.0, 10.0 * S)))
         B = draw(st.one_of(st.just(0.0), lin(0.0, 50.0 * S)))
         if law == "coulomb":
@@ -209,7 +214,8 @@ def build_friction(terms):
 
 @st.composite
 def axis_specs(draw, kind=None, static_only=False, ripple=None, stroke=True, load=True,
-               edges=True, max_steps=6000, max_periods=300, steps=None, current=None):
+               edges=True, max_steps=6000, max_periods=300, steps=None, current=None,
+               laws=None):
     """A plant spec: axis overrides, friction, initial state and an open-loop current.
 
     Physical ranges (documented range in brackets): mass log in [1e-2, 1e2] kg
@@ -222,7 +228,8 @@ def axis_specs(draw, kind=None, static_only=False, ripple=None, stroke=True, loa
     [0.05, 1] m (rad); a constant load within +-fs.  The run is short: at most
     ``max_periods`` periods and ``max_steps`` physics steps.  ``steps`` fixes
     the physics steps per period, ``current`` the shape of the open-loop
-    current ("zero", "constant", "sine", "steps").
+    current ("zero", "constant", "sine", "steps"), ``laws`` the friction terms
+    (see :func:`friction_specs`).
     """
     kind = draw(st.sampled_from(("linear", "rotary"))) if kind is None else kind
     lin_ = kind == "linear"
@@ -248,7 +255,8 @@ def axis_specs(draw, kind=None, static_only=False, ripple=None, stroke=True, loa
         "integrator": draw(st.sampled_from((None, "Euler", "implicit", "implicitfast"))),
         "lane": draw(st.sampled_from(("compiled", "python"))),
     }
-    spec["friction"] = draw(friction_specs(kind, mass, static_only=static_only, ripple=ripple))
+    spec["friction"] = draw(friction_specs(kind, mass, static_only=static_only, ripple=ripple,
+                                           laws=laws))
     S = FORCE[kind]
     spec["load"] = draw(st.one_of(st.none(), lin(-5.0 * S, 5.0 * S))) if load else None
     st_ = spec["stroke"]

@@ -62,6 +62,13 @@ F1_PLANT = {"kind": "linear", "mass": 1e-9, "force_constant": 12.0, "current_lim
             "lane": "compiled", "friction": [_REFERENCE_LUGRE], "load": None, "x0": 0.2,
             "v0": 0.0, "current": {"shape": "constant", "amplitude": 0.0, "hz": 1.0,
                                    "offset": 1.0}, "periods": 5}
+#: F6: a 50 g carriage, LuGre "dcmotor" with sigma1 h / m = 6.6.
+F6_PLANT = dict(F1_PLANT, mass=0.05, timestep=5e-4, current_limit=None, x0=0.1, v0=0.2,
+                friction=[("lugre", {"sigma0": 7e5, "sigma1": 660.0, "fc": 7.0, "fs": 7.6,
+                                     "vs": 0.01, "B": 0.0, "delta": 2.0,
+                                     "discretization": "dcmotor"})],
+                current={"shape": "constant", "amplitude": 0.0, "hz": 1.0, "offset": 0.5},
+                periods=10)
 #: F2: a generated loop (backstepping, literal regressor, fuzzy model, no current limit).
 F2_LOOP = {
     "plant": {"kind": "linear", "mass": 7.650489897263435, "force_constant": 2.210768160459672,
@@ -194,10 +201,24 @@ def test_references_are_finite_and_vectorised_equals_scalar(ref, ts):
 
 
 @props(40)
-@given(S.axis_specs(edges=False, max_periods=150, max_steps=3000))
+@given(S.axis_specs(edges=False, max_periods=150, max_steps=3000,
+                    laws=("coulomb", "stribeck", "lugre")))
 def test_plant_open_loop_runs_clean(spec):
-    """Every law on both axes, physical ranges: finite, no MuJoCo reset, MuJoCo's clock
-    at k T after k periods."""
+    """Every law (LuGre "advanced"; "dcmotor" below) on both axes, physical ranges: finite,
+    no MuJoCo reset, MuJoCo's clock at k T after k periods."""
+    check(S.run_plant(spec))
+
+
+@pytest.mark.xfail(strict=False, reason="FINDINGS F6: LuGre discretization='dcmotor' is "
+                                        "explicit in sigma1 and blows up for sigma1 h / m > 2; "
+                                        "MuJoCo resets silently (testbed/friction/kernel.py, "
+                                        "testbed/plant/axis.py)")
+@props(25)
+@example(F6_PLANT)
+@given(S.axis_specs(edges=False, max_periods=150, max_steps=3000,
+                    laws=("lugre-dcmotor", "coulomb")))
+def test_plant_with_dcmotor_lugre_runs_clean(spec):
+    """The same with LuGre in the "dcmotor" discretisation (MuJoCo's built-in form)."""
     check(S.run_plant(spec))
 
 
