@@ -69,6 +69,11 @@ F6_PLANT = dict(F1_PLANT, mass=0.05, timestep=5e-4, current_limit=None, x0=0.1, 
                                      "discretization": "dcmotor"})],
                 current={"shape": "constant", "amplitude": 0.0, "hz": 1.0, "offset": 0.5},
                 periods=10)
+#: F7: the reference stage with a LuGre fs of 5e-324 (> 0, allowed), sliding at 0.5 m/s.
+#: (The compiled lane prints the ZeroDivisionError and carries on: not visible here.)
+F7_PLANT = dict(F1_PLANT, mass=2.5, x0=0.0, v0=0.5, lane="python",
+                friction=[("lugre", dict(_REFERENCE_LUGRE[1], fc=0.0, fs=5e-324))],
+                current={"shape": "zero", "amplitude": 0.0, "hz": 1.0, "offset": 0.0})
 #: F2: a generated loop (backstepping, literal regressor, fuzzy model, no current limit).
 F2_LOOP = {
     "plant": {"kind": "linear", "mass": 7.650489897263435, "force_constant": 2.210768160459672,
@@ -96,6 +101,15 @@ F2_LOOP = {
                             "outliers": 0.0768178996397372, "seed": 5350}},
     "reference": {"type": "constant", "amplitude": -0.045653298652315266, "omega": 19.17,
                   "phase": 3.14, "T": 1.8, "t0": 0.37},
+    "max_error": 1.0}
+#: F8: a rotary reference 1.72 rad away at t = 0 (beyond max_error): 0 periods recorded.
+F8_LOOP = {
+    "plant": dict(F1_PLANT, kind="rotary", mass=5e-4, force_constant=0.1, x0=0.0,
+                  friction=[("coulomb", {"fc": 0.05, "B": 2e-3})], periods=20),
+    "controller": {"type": "backstepping", "use_limit": False, "k1": 99.2, "r": 1.41,
+                   "law": "a", "regressor": "desired", "model": None, "structure": "2"},
+    "reference": {"type": "constant", "amplitude": 1.7246, "omega": 0.0, "phase": 0.0,
+                  "T": 1.0, "t0": 0.0},
     "max_error": 1.0}
 #: F4: 130 noisy samples of a rotary Stribeck curve, training=None.
 F4_FIT = {"data": {"kind": "rotary", "n": 130,
@@ -224,13 +238,17 @@ def test_plant_with_dcmotor_lugre_runs_clean(spec):
 
 @pytest.mark.xfail(strict=False, reason="FINDINGS F1: documented edges of mass/timestep "
                                         "let MuJoCo's instability guard reset the axis "
-                                        "silently (testbed/plant/config.py, axis.py)")
+                                        "silently (testbed/plant/config.py, axis.py); F7: a "
+                                        "LuGre fs near 0 divides by zero in the kernel "
+                                        "(testbed/friction/kernel.py, plant/compiled.py)")
 @props(25)
 @example(F1_PLANT)
+@example(F7_PLANT)
 @given(S.axis_specs(edges=True, max_periods=150, max_steps=3000))
 def test_plant_at_documented_edges_runs_clean(spec):
     """The same with the documented edges of mass (1e-9, 1e9), timestep (1e-7, 0.1),
-    vs (1e-9) and delta (100) drawn now and then: run cleanly or refuse clearly."""
+    vs (1e-9) and delta (100) drawn now and then, and fs near 0 (F7): run cleanly or
+    refuse clearly."""
     check(S.run_plant(spec))
 
 
@@ -295,9 +313,12 @@ def test_noise_repeats_after_reset_and_across_axes(spec, noise, seed):
 @pytest.mark.xfail(strict=False, reason="FINDINGS F2: an unlimited current (current_limit="
                                         "None) lets a diverging loop feed MuJoCo a huge "
                                         "force; its reset is swallowed "
-                                        "(testbed/plant/axis.py, simulate.py)")
+                                        "(testbed/plant/axis.py, simulate.py); F8: "
+                                        "Run.metrics() IndexError after 0 periods "
+                                        "(testbed/run.py)")
 @props(20)
 @example(F2_LOOP)
+@example(F8_LOOP)
 @given(S.loop_specs())
 def test_closed_loop_runs_clean_or_reports_divergence(spec):
     """PID (with/without feedforward) and adaptive backstepping (every structure, law,
