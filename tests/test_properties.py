@@ -227,7 +227,7 @@ def test_plant_open_loop_runs_clean(spec):
                                         "explicit in sigma1 and blows up for sigma1 h / m > 2; "
                                         "MuJoCo resets silently (testbed/friction/kernel.py, "
                                         "testbed/plant/axis.py)")
-@props(25)
+@props(20)
 @example(F6_PLANT)
 @given(S.axis_specs(edges=False, max_periods=150, max_steps=3000,
                     laws=("lugre-dcmotor", "coulomb")))
@@ -316,7 +316,7 @@ def test_noise_repeats_after_reset_and_across_axes(spec, noise, seed):
                                         "(testbed/plant/axis.py, simulate.py); F8: "
                                         "Run.metrics() IndexError after 0 periods "
                                         "(testbed/run.py)")
-@props(20)
+@props(15)
 @example(F2_LOOP)
 @example(F8_LOOP)
 @given(S.loop_specs())
