@@ -44,6 +44,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 import testbed as tb
+from testbed.friction.laws import FS_MIN
 
 # --------------------------------------------------------------------------
 # outcomes
@@ -173,7 +174,7 @@ def friction_specs(draw, kind="linear", mass=1.0, static_only=False, ripple=None
         if law == "stribeck":
             terms.append(("stribeck", {"fc": fc, "fs": fs, "vs": vs, "B": B, "delta": delta}))
             continue
-        if fs <= 0.0:
+        if fs < FS_MIN:                 # LuGre's documented lower end of fs
             fs = draw(lin(1e-3 * S, 10.0 * S))
         sigma0 = draw(logf(1e2 * S, 1e8 * S))
         crit = 2.0 * math.sqrt(sigma0 * mass)

@@ -17,8 +17,9 @@ reference and data set:
   to sliding for static laws, friction alone never speeding the axis up).
 
 ``derandomize=True`` and no example database: every run draws the same
-examples.  Properties that fail today because of a library bug listed in
-FINDINGS carry ``xfail(strict=False)`` with the finding; the fixes remove it.
+examples.  The ``@example`` cases pinned on a property are the reproducers of
+the faults the fuzz found on valid input (``benchmarks/fuzz_configs.py``),
+each fixed: they keep it fixed.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from hypothesis import HealthCheck, Phase, event, example, given, settings
 from hypothesis import strategies as st
 
 import testbed as tb
+from testbed.friction.laws import G_FLOOR
 
 sys.path.insert(0, str(Path(__file__).parent))
 import _strategies as S  # noqa: E402
@@ -51,11 +53,12 @@ def props(n):
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
-# ---- reproducers of the FINDINGS, pinned as explicit examples (they fail until fixed)
+# ---- reproducers of the faults the fuzz found on valid input (now fixed), pinned as examples
 
 _REFERENCE_LUGRE = ("lugre", {"sigma0": 2e6, "sigma1": 1000.0, "fc": 2.0, "fs": 3.0, "vs": 0.01,
                               "B": 4.0, "delta": 2.0, "discretization": "advanced"})
-#: F1: the reference stage at the documented minimum mass, 1 A from x = 0.2 m.
+#: F1: the reference stage at the documented minimum mass, 1 A from x = 0.2 m (now refused:
+#: the 1.2e10 m/s^2 it would give is over config.MAX_ACCELERATION).
 F1_PLANT = {"kind": "linear", "mass": 1e-9, "force_constant": 12.0, "current_limit": 1.0,
             "timestep": 1e-4, "control_period": 1e-3, "encoder_resolution": None, "noise": None,
             "seed": 0, "velocity_filter": None, "stroke": None, "integrator": None,
@@ -69,7 +72,8 @@ F6_PLANT = dict(F1_PLANT, mass=0.05, timestep=5e-4, current_limit=None, x0=0.1, 
                                      "discretization": "dcmotor"})],
                 current={"shape": "constant", "amplitude": 0.0, "hz": 1.0, "offset": 0.5},
                 periods=10)
-#: F7: the reference stage with a LuGre fs of 5e-324 (> 0, allowed), sliding at 0.5 m/s.
+#: F7: the reference stage with a LuGre fs of 5e-324, sliding at 0.5 m/s
+#: (now refused: fs >= FS_MIN).
 #: (The compiled lane prints the ZeroDivisionError and carries on: not visible here.)
 F7_PLANT = dict(F1_PLANT, mass=2.5, x0=0.0, v0=0.5, lane="python",
                 friction=[("lugre", dict(_REFERENCE_LUGRE[1], fc=0.0, fs=5e-324))],
@@ -151,9 +155,6 @@ def test_friction_curves_are_finite_consistent_and_bounded(terms, vs):
         assert part * math.copysign(1.0, u) >= -tol
 
 
-@pytest.mark.xfail(strict=False, reason="FINDINGS F3: LuGre.update/zdot/force divide by "
-                                        "g(v) = 0 once it underflows with fc = 0 (the kernel "
-                                        "floors it; testbed/friction/laws.py does not)")
 @props(100)
 @example([("lugre", dict(_REFERENCE_LUGRE[1], fc=0.0))], [0.5])
 @given(S.friction_specs(kind="linear", ripple=False), st.lists(S.lin(-5.0, 5.0), min_size=1,
@@ -165,7 +166,8 @@ def test_lugre_update_stays_between_state_and_steady_state(terms, vs):
         if not isinstance(t, tb.LuGre):
             continue
         for u in vs:
-            g = t.g(float(u))
+            # g(v) with its documented floor (G_FLOOR * fs: with fc = 0 it underflows at speed)
+            g = max(t.g(float(u)), G_FLOOR * t.fs)
             zss = math.copysign(g, u) / t.sigma0 if u != 0 else 0.0
             for z in (0.0, 2.0 * t.fs / t.sigma0, -2.0 * t.fs / t.sigma0):
                 zn = t.update(0.0, u, z, 1e-4)
@@ -223,10 +225,6 @@ def test_plant_open_loop_runs_clean(spec):
     check(S.run_plant(spec))
 
 
-@pytest.mark.xfail(strict=False, reason="FINDINGS F6: LuGre discretization='dcmotor' is "
-                                        "explicit in sigma1 and blows up for sigma1 h / m > 2; "
-                                        "MuJoCo resets silently (testbed/friction/kernel.py, "
-                                        "testbed/plant/axis.py)")
 @props(20)
 @example(F6_PLANT)
 @given(S.axis_specs(edges=False, max_periods=150, max_steps=3000,
@@ -236,11 +234,6 @@ def test_plant_with_dcmotor_lugre_runs_clean(spec):
     check(S.run_plant(spec))
 
 
-@pytest.mark.xfail(strict=False, reason="FINDINGS F1: documented edges of mass/timestep "
-                                        "let MuJoCo's instability guard reset the axis "
-                                        "silently (testbed/plant/config.py, axis.py); F7: a "
-                                        "LuGre fs near 0 divides by zero in the kernel "
-                                        "(testbed/friction/kernel.py, plant/compiled.py)")
 @props(25)
 @example(F1_PLANT)
 @example(F7_PLANT)
@@ -310,12 +303,6 @@ def test_noise_repeats_after_reset_and_across_axes(spec, noise, seed):
 # controllers in the loop; the PID design
 
 
-@pytest.mark.xfail(strict=False, reason="FINDINGS F2: an unlimited current (current_limit="
-                                        "None) lets a diverging loop feed MuJoCo a huge "
-                                        "force; its reset is swallowed "
-                                        "(testbed/plant/axis.py, simulate.py); F8: "
-                                        "Run.metrics() IndexError after 0 periods "
-                                        "(testbed/run.py)")
 @props(15)
 @example(F2_LOOP)
 @example(F8_LOOP)
@@ -347,9 +334,6 @@ def test_fuzzy_fit_predicts_finite_friction(spec):
     check(S.run_fuzzy(spec, bound=None))
 
 
-@pytest.mark.xfail(strict=False, reason="FINDINGS F4: training=None (and small hybrid) "
-                                        "models predict 5-20x max|f| between the samples "
-                                        "(testbed/fuzzy)")
 @props(30)
 @example(F4_FIT)
 @given(S.fuzzy_specs(min_n=40, max_n=300))
