@@ -283,7 +283,13 @@ def test_noise_repeats_after_reset_and_across_axes(spec, noise, seed):
 
     def record(axis):
         axis.reset(x=spec["x0"], v=spec["v0"])
-        return [tuple(axis.step(cur(k))) for k in range(spec["periods"])]
+        out = []
+        try:
+            for k in range(spec["periods"]):
+                out.append(tuple(axis.step(cur(k))))
+        except tb.DivergenceError as exc:      # reported, not silent: it must repeat too
+            out.append(("diverged", str(exc)))
+        return out
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)

@@ -22,7 +22,7 @@ HERE = os.path.dirname(__file__)
 
 def _spec(**kw):
     d = {"axis": "linear", "plants": 4, "seed": 3, "duration": 3.0, "settle": 2.0,
-         "plants_per_task": 1,
+         "plants_per_task": 4,          # two tasks: the identification is per task, not per plant
          "population": {"mass": {"dist": "uniform", "relative": 0.2},
                         "fc": {"dist": "uniform", "relative": 0.3},
                         "encoder_resolution": {"grid": [1e-6, 3e-6]}},
@@ -70,21 +70,21 @@ def test_local_cluster_gives_the_serial_table_and_resumes(serial, tmp_path):
     out = tmp_path / "dask"
     calls = []
 
-    def first_two(spec, plants):
+    def first_one(spec, plants):
         from testbed.studies.task import run_task
-        if len(calls) >= 2:
-            raise KeyboardInterrupt("interrupted after two tasks")
+        if len(calls) >= 1:
+            raise KeyboardInterrupt("interrupted after one task")
         calls.append(plants)
         return run_task(spec, plants)
 
     with pytest.raises(KeyboardInterrupt):
-        run_study(_spec(), out, workers=0, task_fn=first_two, plots=False)
+        run_study(_spec(), out, workers=0, task_fn=first_one, plots=False)
     done = sorted(p.name for p in (out / "tasks").glob("task-*.json"))
-    assert len(done) == 2 and not (out / "results.csv").exists()
+    assert len(done) == 1 and not (out / "results.csv").exists()
     stamps = {p: (out / "tasks" / p).stat().st_mtime_ns for p in done}
     run_study(_spec(), out, workers=2, plots=False)        # a local cluster of 2 workers
     assert (out / "results.csv").read_text() == (out0 / "results.csv").read_text()
-    # the two finished tasks were not recomputed
+    # the finished task was not recomputed
     assert {p: (out / "tasks" / p).stat().st_mtime_ns for p in done} == stamps
     assert len(list((out / "tasks").glob("task-*.json"))) == len(task_plan(load_spec(_spec())))
 
