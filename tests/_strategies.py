@@ -436,7 +436,7 @@ def run_restore(spec, fault_period: int) -> Outcome:
             if tuple(a) != tuple(b) or axis.x != ref.x or axis.v != ref.v:
                 return Outcome("restore", f"after restore, period {k}: {tuple(a)} != {tuple(b)}")
     except Exception as exc:  # noqa: BLE001
-        return classify_exception(exc, names)
+        return classify_step_exception(exc, names | {"current"})
     finally:
         axis.close()
         ref.close()
