@@ -349,7 +349,29 @@ def test_fuzzy_fit_stays_within_three_times_the_data(spec):
     check(S.run_fuzzy(spec, bound=3.0))
 
 
+#: F9: a rotary Stribeck curve sampled near its vs only: the fit's vs went below VS_MIN
+#: (6.2e-10 m/s) and the returned law could not predict.
+F9_STATIC = {'data': {'kind': 'rotary',
+                       'n': 264,
+                       'curve': {'fc': 0.055379477061322416,
+                                 'fs': 0.13430054347157153,
+                                 'vs': 0.00012865699003034825,
+                                 'B': 0.0,
+                                 'delta': 3.67200509700733},
+                       'v_lo': 0.00012865699003034825,
+                       'v_hi': 0.0002559531979192225,
+                       'signs': 'positive',
+                       'noise': 0.0,
+                       'ripple': 0.0,
+                       'outliers': 0.0,
+                       'seed': 354},
+              'loss': 'huber',
+              'f_scale': None,
+              'delta': None}
+
+
 @props(10)
+@example(F9_STATIC)
 @given(S.static_specs(min_n=2, max_n=80))
 def test_static_fit_is_finite_and_within_its_bounds(spec):
     """fit_static on 2-80 samples: finite parameters inside the fit's bounds, finite

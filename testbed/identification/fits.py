@@ -24,6 +24,7 @@ import scipy.optimize
 
 from ..data import FrictionData
 from ..friction import Stribeck, stribeck_level
+from ..friction.laws import VS_MIN
 from ..stats import mad_scale, median_abs
 from ..validation import choice, positive, real, vector
 from .progress import progress_reporter
@@ -238,7 +239,8 @@ def fit_static(data: FrictionData, *, loss: str = "soft_l1", f_scale: float | No
     fc_s = x0.get("fc", fc0)
     dfs_s = max(x0.get("fs", 1.2 * fc_s + 1e-9) - fc_s, 0.0)
     B_s = x0.get("B", B0)
-    lb = [0.0, 0.0, math.log(1e-6 * vlo), 0.0] + ([0.5] if delta is None else [])
+    # vs no lower than the laws accept (VS_MIN): a fit must give a law it can evaluate
+    lb = [0.0, 0.0, math.log(max(1e-6 * vlo, VS_MIN)), 0.0] + ([0.5] if delta is None else [])
     ub = [np.inf, np.inf, math.log(1e3 * vhi), np.inf] + ([10.0] if delta is None else [])
 
     def resid(p):
