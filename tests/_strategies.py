@@ -648,9 +648,9 @@ def run_design(spec) -> Outcome:
     try:
         pid = tb.PID.design(s.pop("mass_nominal"), s.pop("force_constant_nominal"),
                             s.pop("B_nominal"), **s)
+        rep = pid.design_report            # its margins are computed here, on first access
     except Exception as exc:  # noqa: BLE001
         return classify_exception(exc, _DESIGN_NAMES)
-    rep = pid.design_report
     nums = [v for v in rep.values() if isinstance(v, float)]
     if not _finite(pid.kp, pid.ki, pid.kd, pid.tau, *nums, pid._A, pid._B, pid._C, pid._D):
         bad = [k for k, v in rep.items() if isinstance(v, float) and not math.isfinite(v)]

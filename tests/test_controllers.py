@@ -24,6 +24,21 @@ def _design(**kw):
                          crossover_hz=kw.pop("crossover_hz", 30.0), period=H, **kw)
 
 
+def test_pid_design_report_is_computed_on_first_access_and_equals_loop_margins():
+    """The margins join the report lazily: the same dict (keys in order, values equal) as
+    loop_margins on the design loop followed by the design's own figures, computed once."""
+    pid = _design()
+    assert pid._report_inputs is not None                  # not computed by design()
+    rep = pid.design_report
+    want = {**tb.controllers.loop.loop_margins(pid.design_loop), **{
+        k: rep[k] for k in ("kp", "ki", "kd", "tau", "requested_crossover_hz",
+                            "requested_phase_margin_deg", "continuous_crossover_hz",
+                            "continuous_phase_margin_deg", "method")}}
+    assert list(rep) == list(want) and rep == want
+    assert pid.design_report is rep                        # cached
+    assert tb.PID(1.0, 0.0, 0.0, period=H).design_report is None
+
+
 @pytest.mark.parametrize("method", ["tustin", "zoh"])
 def test_pid_design_margins_equal_python_control(method):
     pid = _design(phase_margin_deg=55.0, method=method)

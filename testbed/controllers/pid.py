@@ -90,7 +90,9 @@ class PID(Controller):
     loop_controller : control.StateSpace
         Discrete single-input map from ``-x`` to ``u`` (for loop analysis).
     design_report : dict or None
-        Set by :meth:`design` (the keys are listed there).
+        Set by :meth:`design` (the keys are listed there); its margins are
+        computed on first access (``loop_margins`` costs about 0.1 s, which
+        a study building hundreds of PIDs need not pay).
     design_plant, design_loop : control.StateSpace or None
         Set by :meth:`design`: the ZOH-sampled nominal plant ``phi_N / (m_N
         s^2 + B_N s)`` (current -> position) and the open loop ``L = C P``
@@ -154,7 +156,8 @@ class PID(Controller):
             Tt = math.sqrt(Ti * Td) if Td > 0.0 else Ti
             tracking_time = max(Tt, h)
         self.tracking_time = positive("tracking_time", tracking_time, "s")
-        self.design_report = None
+        self._design_report = None
+        self._report_inputs = None
         self.design_plant = self.design_loop = None
         self._build()
         self.reset()
@@ -196,6 +199,21 @@ class PID(Controller):
         if not (abs(Ad[0, 0] - 1.0) < 1e-12 and Ad[0, 1] == 0.0 and Ad[1, 0] == 0.0):
             raise RuntimeError("unexpected discrete PID realisation (integrator not separable)")
         self._ci = float(Cd[0, 0])
+
+    @property
+    def design_report(self):
+        """The margins of the design loop and the design's figures (see :meth:`design`);
+        None for a PID not made by :meth:`design`."""
+        if self._design_report is None and self._report_inputs is not None:
+            figures = self._report_inputs
+            self._design_report = {**loop_margins(self.design_loop), **figures}
+            self._report_inputs = None
+        return self._design_report
+
+    @design_report.setter
+    def design_report(self, value):
+        self._design_report = value
+        self._report_inputs = None
 
     # --------------------------------------------------------------- state
     def reset(self):
@@ -439,11 +457,10 @@ class PID(Controller):
         plant_c = ct.tf([phi], [m, Bn, 0.0])
         pid.design_plant = ct.ss(ct.sample_system(plant_c, h, method="zoh"))
         pid.design_loop = ct.series(pid.loop_controller, pid.design_plant)
-        margins = loop_margins(pid.design_loop)
         Kc = ct.tf([kd + kp * tau, kp + ki * tau, ki], [tau, 1.0, 0.0])
         gmc, pmc, _, _, wgcc, _ = ct.stability_margins(ct.series(Kc, plant_c))
-        pid.design_report = {
-            **margins,
+        # the margins of design_loop (loop_margins) join these on first access
+        pid._report_inputs = {
             "kp": kp, "ki": ki, "kd": kd, "tau": tau,
             "requested_crossover_hz": fc, "requested_phase_margin_deg": pm,
             "continuous_crossover_hz": float(wgcc) / (2.0 * math.pi),
