@@ -4,9 +4,10 @@
 (:class:`testbed.LinearStage` or :class:`testbed.RotaryAxis`): each keeps its
 own mass (inertia), force constant, current limit, friction law, ripple,
 encoder, noise and seed.  Their MJCF bodies are attached into one ``MjSpec``
-(joint ``i`` is axis ``i``; the visual geoms are dropped), so MuJoCo's
-per-call cost is shared; one compiled passive callback
-(:mod:`testbed.plant.compiled`) computes every axis' friction.
+(joint ``i`` is axis ``i``; the visual geoms and the sensors are dropped: the
+batch reads ``qpos``, and its 2 N unused sensors cost about 10 % of each
+``mj_step``), so MuJoCo's per-call cost is shared; one compiled passive
+callback (:mod:`testbed.plant.compiled`) computes every axis' friction.
 
 Why one model rather than ``mujoco.batch.Batch``: measured on this kind of
 machine (mujoco 4.0.1, 1-DOF slide, h = 1e-4 s), N bodies in one model cost
@@ -248,6 +249,8 @@ class AxisBatch:
                         child.delete(g)
                     for light in list(child.lights):
                         child.delete(light)
+                    for sensor in list(child.sensors):         # the batch reads qpos: unused,
+                        child.delete(sensor)                   # and 10 % of each mj_step
                     group.attach(child, prefix=f"axis{i}_", frame=group.worldbody.add_frame())
                 parent.attach(group, prefix=f"g{g0 // self._GROUP}_",
                               frame=parent.worldbody.add_frame())
