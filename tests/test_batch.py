@@ -151,6 +151,28 @@ def test_pid_with_and_without_feedforward_and_static_models(fuzzy_models):
     _compare(HETERO, make, LINEAR.reference())
 
 
+@pytest.mark.parametrize("derivative_on", ["error", "measurement"])
+@pytest.mark.parametrize("anti_windup", ["back-calculation", "clamping", None])
+def test_pid_realisations_and_anti_windup_while_clipped(fuzzy_models, derivative_on,
+                                                        anti_windup):
+    """Every branch of the compiled PID update (two inputs or one, each anti-windup) against
+    the scalar PID, on a 0.4 A limit that a 2 cm, 6 rad/s sine reaches in part of the periods."""
+    m0, _ = fuzzy_models
+
+    def make():
+        out = []
+        for model in (None, m0, None):
+            kw = dict(crossover_hz=40.0, phase_margin_deg=60.0, period=1e-3, output_limit=0.4,
+                      derivative_on=derivative_on, anti_windup=anti_windup)
+            if model is not None:
+                kw["feedforward"] = ScaledModel(model, 10.0 / 12.0)
+            out.append(tb.PID.design(2.5, 10.0, 4.0, **kw))
+        return out
+    run = _compare(HETERO[:3], make, tb.Sine(0.02, 6.0), duration=1.0)
+    clipped = np.abs(run.records["command"]) == 0.4               # the PID's own limit
+    assert clipped.any(axis=0).all() and not clipped.all(axis=0).any()
+
+
 def test_rotary_batch(fuzzy_models):
     plants = [(tb.RotaryAxis, {}), (tb.RotaryAxis, {"inertia": 6e-4, "torque_constant": 0.09}),
               (tb.RotaryAxis, {"encoder_resolution": 2 * math.pi / 16384})]

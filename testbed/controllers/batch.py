@@ -10,9 +10,9 @@ Any other controller (a user's own) runs per axis (:class:`PerAxis`): correct,
 slower.
 
 The vectorised updates do the single controller's floating-point operations
-element by element, in the same order (numpy's ``+ - * /`` and ``sqrt`` are
-IEEE-exact like Python's), so axis ``i`` of a batch follows the trajectory of
-the same controller on the same plant run alone, bit for bit
+axis by axis, in the same order, compiled (:mod:`testbed.controllers.kernels`:
+one call per group and period), so axis ``i`` of a batch follows the
+trajectory of the same controller on the same plant run alone, bit for bit
 (``tests/test_batch.py``).
 """
 
@@ -26,6 +26,8 @@ from ..fuzzy import FuzzyFrictionModel
 from ..fuzzy.rules import rule_zeta
 from ..plant.drive import Sample
 from .backstepping import AdaptiveBackstepping, dot
+from .kernels import (ANTI_WINDUP, BS_ROWS, LAWS, PID_ROWS, STRUCTURES, backstepping_update,
+                      pid_update)
 from .packed import PackedModels
 from .pid import PID
 
@@ -67,6 +69,14 @@ class BatchBackstepping:
         self.limit = _limits(cs)
         self.gamma = np.array([c.gamma for c in cs])
         self.initial = np.array([c.initial for c in cs])
+        n = self.n
+        g1 = self.gamma[:, 1] if self.gamma.shape[1] > 1 else np.zeros(n)
+        cols = {"k1": self.k1, "k2": self.k2, "phiN": self.phiN, "m_oN": self.m_oN,
+                "period": self.period, "delta": self.delta, "limit": self.limit,
+                "g0": self.gamma[:, 0], "g1": g1}
+        self._K = np.ascontiguousarray([cols[r] for r in BS_ROWS], dtype=float)
+        self._codes = (STRUCTURES[self.structure], LAWS[self.law],
+                       self.regressor_kind == "desired")
         if self.structure == "2m+1":
             sizes = {c.initial.size for c in cs}
             if len(sizes) != 1:
@@ -78,26 +88,30 @@ class BatchBackstepping:
                                        c.friction_model._offsets_.get(("velocity", 1), 0)]
                                       for c in cs], dtype=np.int64)
             self.models = None
+            self._has_model = np.zeros(self.n, dtype=bool)
         else:
             self.models = PackedModels([c.friction_model for c in cs])
             self._has_model = np.array([c._F is not None for c in cs])
+        self._none = np.zeros(self.n)                  # f or zd of the other structures
         self.reset()
 
     def reset(self):
         a = self.initial
-        self.a0 = a[:, 0].copy()
-        self.a1 = a[:, 1].copy() if a.shape[1] > 1 else np.zeros(self.n)
-        self.g0 = self.gamma[:, 0].copy()
-        self.g1 = self.gamma[:, 1].copy() if self.gamma.shape[1] > 1 else np.zeros(self.n)
+        n = self.n
+        self._S = np.zeros((2, n))                     # a0, a1
+        self._S[0] = a[:, 0]
+        if a.shape[1] > 1 and self.structure != "2m+1":
+            self._S[1] = a[:, 1]
+        self.a0, self.a1 = self._S[0], self._S[1]      # views, updated in place
         if self.structure == "2m+1":
-            self.th = a[:, 1:].copy()
-            self.gth = self.gamma[:, 1:].copy()
-            self.zl = np.zeros_like(self.th)
-        self._clipped = np.zeros(self.n, dtype=bool)
-        self.e1 = np.zeros(self.n)
-        self.e2 = np.zeros(self.n)
-        self.vd_dot = np.zeros(self.n)
-        self.x1 = np.zeros(self.n)
+            self.th = np.ascontiguousarray(a[:, 1:], dtype=float)
+            self.gth = np.ascontiguousarray(self.gamma[:, 1:], dtype=float)
+        else:
+            self.th = self.gth = np.zeros((n, 0))
+        self.zl = np.zeros_like(self.th)
+        self._clipped = np.zeros(n, dtype=bool)
+        self._O = np.zeros((5, n))                     # current, e1, e2, vd_dot, x1
+        self.e1, self.e2, self.vd_dot, self.x1 = self._O[1], self._O[2], self._O[3], self._O[4]
 
     @property
     def parameters(self):
@@ -117,62 +131,23 @@ class BatchBackstepping:
 
     def update(self, x, v, saturated, ref):
         """Currents (A) for the axes' samples ``x``, ``v``, ``saturated`` and the reference."""
-        k1 = self.k1
-        e1 = ref.x - x
-        e2 = ref.v + k1 * e1 - v
-        n = self.n
-        if self.regressor_kind == "desired":
-            vdd = np.full(n, float(ref.a))
-            vf = np.full(n, float(ref.v))
-        else:
-            vdd = ref.a + k1 * (e2 - k1 * e1)
-            vf = v
-        phiN = self.phiN
-        st = self.structure
-        if st == "2m+1":
+        st, law, desired = self._codes
+        v = np.ascontiguousarray(v, dtype=float)
+        vf = np.full(self.n, float(ref.v)) if desired else v
+        f = zd = self._none
+        if st == 2:
             zl = self.zl
             zl[:] = 0.0
             (nc, nia, nb, nm), (pc, pia, pb, pm) = self._zeta_tables
-            d = _zeta_dot(vf, nc, nia, nb, nm, pc, pia, pb, pm, self._offsets, zl, self.th)
-            x1 = np.zeros(n)
-            d_hat = self.a0 * vdd + d / phiN
-        else:
-            f = np.where(self._has_model, self.models(vf) / phiN, 0.0)
-            if st == "2":
-                x1 = f
-                d_hat = self.a0 * vdd + self.a1 * x1
-            else:
-                x1 = self.m_oN * vdd + f
-                d_hat = self.a0 * x1
-        i = d_hat + self.k2 * e2 + e1
-        lim = self.limit
-        clipped = np.abs(i) > lim
-        i = np.where(clipped, np.where(i > 0.0, lim, -lim), i)
-        frozen = saturated | clipped | self._clipped
-        run = ~frozen
-        h = self.period
-        law = self.law
-        if law == "a":
-            leak = np.zeros(n)
-        elif law == "b":
-            leak = self.delta
-        else:
-            leak = self.delta * np.sqrt(e1 * e1 + e2 * e2)
-        g0 = self.g0
-        if st == "1":
-            self.a0 = np.where(run, self.a0 + h * g0 * (e2 * x1 - leak * self.a0), self.a0)
-        else:
-            self.a0 = np.where(run, self.a0 + h * g0 * (e2 * vdd - leak * self.a0), self.a0)
-            if st == "2":
-                self.a1 = np.where(run, self.a1 + h * self.g1 * (e2 * x1 - leak * self.a1),
-                                   self.a1)
-            else:
-                upd = self.th + (h * self.gth.T).T * ((e2 * zl.T).T / phiN[:, None]
-                                                      - (leak * self.th.T).T)
-                self.th = np.where(run[:, None], upd, self.th)
-        self._clipped = clipped
-        self.e1, self.e2, self.vd_dot, self.x1 = e1, e2, vdd, x1
-        return i
+            zd = _zeta_dot(vf, nc, nia, nb, nm, pc, pia, pb, pm, self._offsets, zl, self.th)
+        elif self.models is not None:
+            f = self.models(vf)
+        backstepping_update(st, law, desired, float(ref.x), float(ref.v), float(ref.a),
+                            np.ascontiguousarray(x, dtype=float), v,
+                            np.ascontiguousarray(saturated, dtype=np.bool_), self._K,
+                            self._has_model, f, zd, self._S, self.th, self.gth, self.zl,
+                            self._clipped, self._O)
+        return self._O[0].copy()
 
 
 def _pad_tables(tables):
@@ -239,41 +214,32 @@ class BatchPID:
         self.phiN = np.array([c.force_constant_nominal or 1.0 for c in cs])
         self.models = PackedModels([c.feedforward if c._ff is not None else None for c in cs]) \
             if self.has_ff.any() else None
+        zero = np.zeros(self.n)
+        cols = {"A00": self.A00, "A11": self.A11, "B00": self.B00, "B10": self.B10,
+                "B01": getattr(self, "B01", zero), "B11": getattr(self, "B11", zero),
+                "C0": self.C0, "C1": self.C1, "D0": self.D0, "D1": getattr(self, "D1", zero),
+                "ci": self.ci, "limit": self.limit, "period": self.period,
+                "tracking_time": self.tracking_time, "phiN": self.phiN}
+        self._K = np.ascontiguousarray([cols[r] for r in PID_ROWS], dtype=float)
+        self._aw = ANTI_WINDUP[self.anti_windup]
+        self._zero = zero
+        self._y = np.zeros(self.n)
         self.reset()
 
     def reset(self):
-        self.s0 = np.zeros(self.n)
-        self.s1 = np.zeros(self.n)
+        self._S = np.zeros((2, self.n))
+        self.s0, self.s1 = self._S[0], self._S[1]      # views, updated in place
 
     def update(self, x, v, saturated, ref):
         """Currents (A) for the axes' samples and the reference."""
-        e = ref.x - x
-        s0, s1 = self.s0, self.s1
-        if self.two:
-            y = self.C0 * s0 + self.C1 * s1 + self.D0 * e + self.D1 * x
-            n0 = self.A00 * s0 + self.B00 * e + self.B01 * x
-            n1 = self.A11 * s1 + self.B10 * e + self.B11 * x
-        else:
-            y = self.C0 * s0 + self.C1 * s1 + self.D0 * e
-            n0 = self.A00 * s0 + self.B00 * e
-            n1 = self.A11 * s1 + self.B10 * e
+        f = self._zero
         if self.models is not None:
             vf = np.full(self.n, float(ref.v)) if self.ff_velocity == "reference" else v
-            y = np.where(self.has_ff, y + self.models(vf) / self.phiN, y)
-        lim = self.limit
-        out = (y > lim) | (y < -lim)
-        if out.any():
-            u = np.where(y > 0.0, lim, -lim)
-            if self.anti_windup == "back-calculation":
-                corr = n0 + self.period / self.tracking_time * (u - y) / np.where(
-                    self.ci != 0.0, self.ci, 1.0)
-                n0 = np.where(out & (self.ci != 0.0), corr, n0)
-            elif self.anti_windup == "clamping":
-                hold = (n0 - s0) * self.ci * np.where(y > 0.0, 1.0, -1.0) > 0.0
-                n0 = np.where(out & hold, s0, n0)
-            y = np.where(out, u, y)
-        self.s0, self.s1 = n0, n1
-        return y
+            f = self.models(vf)
+        pid_update(self.two, self._aw, self.models is not None, float(ref.x),
+                   np.ascontiguousarray(x, dtype=float), f, self.has_ff, self._K, self._S,
+                   self._y)
+        return self._y.copy()
 
 
 class PerAxis:
