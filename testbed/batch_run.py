@@ -218,24 +218,28 @@ def _accumulate(n, se2, maxe, si2, maxi, nsat, nlim, live, window, xref, x, cur,
 
 
 @njit(cache=True)
-def _normal_equations(final, xtx, xtd, cnt, live, sat, window, par, X, D):
+def _normal_equations(final, xtx, xtd, cnt, idx, live, sat, window, par, X, vdd, m_o, fr, phi):
     """Last parameters, and the normal equations of A* over the unsaturated periods:
-    ``[0]`` in the window, ``[1]`` all."""
+    ``[0]`` in the window, ``[1]`` all.  Member ``j`` of the group is axis ``idx[j]``; its
+    target ``D = m_o vd_dot + F / phi`` (``m_o``, ``phi`` the group's, ``fr`` the batch's true
+    frictions, N)."""
     ng, p = X.shape
     for j in range(ng):
-        if not live[j]:
+        i = idx[j]
+        if not live[i]:
             continue
         for q in range(p):
             final[j, q] = par[j, q]
-        if sat[j]:
+        if sat[i]:
             continue
+        D = m_o[j] * vdd[j] + fr[i] / phi[j]
         for which in range(2):
             if which == 0 and not window:
                 continue
             cnt[which, j] += 1
             for a in range(p):
                 xa = X[j, a]
-                xtd[which, j, a] += xa * D[j]
+                xtd[which, j, a] += xa * D
                 for b in range(p):
                     xtx[which, j, a, b] += xa * X[j, b]
 
@@ -252,7 +256,7 @@ def _controller_values(g, j):
                 "regressor": np.atleast_1d(c.regressor) if has_xi else None}
     if hasattr(g, "regressor"):
         return {"e1": g.e1[j], "e2": g.e2[j], "vd_dot": g.vd_dot[j],
-                "parameters": g.parameters[j], "regressor": g.regressor[j]}
+                "parameters": g.P[j], "regressor": g.X[j]}
     return {"e1": None, "e2": None, "vd_dot": None, "parameters": None, "regressor": None}
 
 
@@ -399,7 +403,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
         # normal equations of A* over (window, unsaturated) and (all, unsaturated)
         acc["groups"].append({"idx": idx, "final": np.full((ng, p), np.nan),
                               "xtx": np.zeros((2, ng, p, p)), "xtd": np.zeros((2, ng, p)),
-                              "cnt": np.zeros((2, ng), dtype=np.int64)})
+                              "cnt": np.zeros((2, ng), dtype=np.int64),
+                              "m_o": m_o[idx], "phi": phi[idx]})
     m_rec = -(-nper // decimate)
     records = {f: np.full((m_rec, rec_axes.size), np.nan) for f in record if f not in _PER_AXIS}
     for f in record:
@@ -476,10 +481,9 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
         if adaptive:
             fr = batch.friction_force
             for (idx, g), ga in zip(adaptive, acc["groups"]):
-                D = m_o[idx] * g.vd_dot + fr[idx] / phi[idx]
-                _normal_equations(ga["final"], ga["xtx"], ga["xtd"], ga["cnt"], live[idx],
-                                  sample.saturated[idx], t_k >= settle, g.parameters,
-                                  g.regressor, D)
+                _normal_equations(ga["final"], ga["xtx"], ga["xtd"], ga["cnt"], idx, live,
+                                  sample.saturated, t_k >= settle, g.P, g.X, g.vd_dot,
+                                  ga["m_o"], fr, ga["phi"])
         if hit.any():
             stop(hit, lambda i: (f"position {x_new[i]:.6g} reached the stroke limit "
                                  f"+-{stroke[i]:g} at t = {sample.t:.6g} s"))

@@ -46,7 +46,9 @@ class BatchBackstepping:
     """:class:`testbed.AdaptiveBackstepping` of ``n`` axes of one structure, law and regressor.
 
     Attributes (after :meth:`update`): ``parameters`` (n, p), ``regressor``
-    (n, p), ``vd_dot``, ``e1``, ``e2`` (n,), as the single controller has them.
+    (n, p), ``vd_dot``, ``e1``, ``e2`` (n,), as the single controller has them;
+    ``P`` and ``X`` are the arrays behind ``parameters`` and ``regressor``,
+    overwritten by each update (the properties return copies).
     """
 
     def __init__(self, controllers):
@@ -112,22 +114,24 @@ class BatchBackstepping:
         self._clipped = np.zeros(n, dtype=bool)
         self._O = np.zeros((5, n))                     # current, e1, e2, vd_dot, x1
         self.e1, self.e2, self.vd_dot, self.x1 = self._O[1], self._O[2], self._O[3], self._O[4]
+        p = a.shape[1]
+        self.P = np.zeros((n, p))
+        self.P[:, 0] = self.a0
+        if self.structure == "2m+1":
+            self.P[:, 1:] = self.th
+        elif p > 1:
+            self.P[:, 1] = self.a1
+        self.X = np.zeros((n, p))
 
     @property
     def parameters(self):
-        if self.structure == "2m+1":
-            return np.column_stack([self.a0, self.th])
-        if self.structure == "2":
-            return np.column_stack([self.a0, self.a1])
-        return self.a0[:, None].copy()
+        """The adapted parameters (n, p), as each single controller's ``parameters``."""
+        return self.P.copy()
 
     @property
     def regressor(self):
-        if self.structure == "2m+1":
-            return np.column_stack([self.vd_dot, self.zl / self.phiN[:, None]])
-        if self.structure == "2":
-            return np.column_stack([self.vd_dot, self.x1])
-        return self.x1[:, None].copy()
+        """The regressors of the last update (n, p), as each single controller's."""
+        return self.X.copy()
 
     def update(self, x, v, saturated, ref):
         """Currents (A) for the axes' samples ``x``, ``v``, ``saturated`` and the reference."""
@@ -146,7 +150,7 @@ class BatchBackstepping:
                             np.ascontiguousarray(x, dtype=float), v,
                             np.ascontiguousarray(saturated, dtype=np.bool_), self._K,
                             self._has_model, f, zd, self._S, self.th, self.gth, self.zl,
-                            self._clipped, self._O)
+                            self._clipped, self._O, self.P, self.X)
         return self._O[0].copy()
 
 

@@ -37,7 +37,7 @@ ANTI_WINDUP = {"back-calculation": 0, "clamping": 1, None: 2}
 
 @njit(cache=True)
 def backstepping_update(st, law, desired, rx, rv, ra, x, v, sat, K, has_model, f, zd, S, th,
-                        gth, zl, clipped, O):
+                        gth, zl, clipped, O, P, X):
     """One period of eqs (28)-(33) for every axis; in place.
 
     Parameters
@@ -68,6 +68,9 @@ def backstepping_update(st, law, desired, rx, rv, ra, x, v, sat, K, has_model, f
         Whether the last command was clipped (updated).
     O : ndarray (5, n)
         Out: current (A), ``e1`` (m), ``e2`` (m/s), ``vd_dot`` (m/s^2), ``x1``.
+    P, X : ndarray (n, p)
+        Out: the parameters after the update and the regressor, as the single
+        controller's ``parameters`` and ``regressor``.
     """
     for i in range(x.size):
         k1 = K[0, i]
@@ -116,6 +119,18 @@ def backstepping_update(st, law, desired, rx, rv, ra, x, v, sat, K, has_model, f
                         t = th[i, q]
                         th[i, q] = t + h * gth[i, q] * (e2 * zl[i, q] / phiN - leak * t)
         clipped[i] = cl
+        P[i, 0] = S[0, i]
+        if st == 0:
+            X[i, 0] = x1
+        else:
+            X[i, 0] = vdd
+            if st == 1:
+                P[i, 1] = S[1, i]
+                X[i, 1] = x1
+            else:
+                for q in range(th.shape[1]):
+                    P[i, 1 + q] = th[i, q]
+                    X[i, 1 + q] = zl[i, q] / phiN
         O[0, i] = c
         O[1, i] = e1
         O[2, i] = e2

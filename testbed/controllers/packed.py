@@ -156,6 +156,9 @@ class PackedModels:
                 self._lrows[i, j] = (-1.0, 0, 0, 1, 2, 0) if r is None else r
             self._lterms[i] = len(rows)
         self._out = np.zeros(n)
+        (nc, nia, nb, np1, np0, nm), (pc, pia, pb, pp1, pp0, pm) = self._fuzzy
+        self._args = (nc, nia, nb, np1, np0, nm, pc, pia, pb, pp1, pp0, pm, self._lrows,
+                      self._lterms, self._scale, self._scaled)
 
     @staticmethod
     def _pack_side(tables, n, side):
@@ -188,7 +191,5 @@ class PackedModels:
                 fn = getattr(inner, "curve", None)
                 val = fn(float(v[i])) if callable(fn) else inner(float(v[i]))
                 out[i] = float(np.asarray(val, dtype=float).ravel()[0])
-        (nc, nia, nb, np1, np0, nm), (pc, pia, pb, pp1, pp0, pm) = self._fuzzy
-        _evaluate(self._kind, v, out, nc, nia, nb, np1, np0, nm, pc, pia, pb, pp1, pp0, pm,
-                  self._lrows, self._lterms, self._scale, self._scaled)
+        _evaluate(self._kind, v, out, *self._args)
         return out.copy()
