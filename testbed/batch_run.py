@@ -388,6 +388,10 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
     for _, g in groups:
         if not isinstance(g, PerAxis):
             g.reset()
+    # a group of consecutive axes is read and written through a slice (views, no copies)
+    sel = [(slice(int(idx[0]), int(idx[-1]) + 1)
+            if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)) else idx,
+            g, isinstance(g, PerAxis)) for idx, g in groups]
     adaptive = [(idx, g) for idx, g in groups if hasattr(g, "regressor")]
 
     m_o = batch.mass / batch.force_constant
@@ -432,8 +436,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
         ref = reference(t_k)
         xt = batch.x
         vt = batch.v
-        for idx, g in groups:
-            if isinstance(g, PerAxis):
+        for idx, g, per_axis in sel:
+            if per_axis:
                 cmd[idx] = g.update(sample.x[idx], sample.v[idx], sample.saturated[idx], ref,
                                     t=t_k, current=sample.current[idx])
             else:

@@ -109,6 +109,10 @@ HETERO = [
                       + tb.Ripple([0.3, 0.0], 0.024, [0.0, 0.3])}),
     (tb.LinearStage, {"velocity_filter": 150.0, "load": 0.5}),
 ]
+#: the drive's other branches: an exact encoder (no quantisation), noise on an exact encoder
+EXACT = [(tb.LinearStage, {"encoder_resolution": None}),
+         (tb.LinearStage, {"encoder_resolution": None, "noise": 2e-7, "seed": 5,
+                           "velocity_filter": 300.0})]
 
 
 def test_backstepping_each_axis_its_own_fuzzy_model(fuzzy_models):
@@ -124,6 +128,13 @@ def test_backstepping_structures_and_laws(fuzzy_models, kw):
     m0, m1 = fuzzy_models
     _compare(HETERO[:3], lambda: [_bs(LINEAR, m, **kw) for m in (m0, m1, m0)],
              LINEAR.reference(), duration=1.0)
+
+
+def test_exact_and_noisy_exact_encoders_among_quantised_ones(fuzzy_models):
+    m0, _ = fuzzy_models
+    plants = HETERO[:3] + EXACT
+    _compare(plants, lambda: [_bs(LINEAR, m0) for _ in plants], LINEAR.reference(),
+             duration=1.0)
 
 
 def test_backstepping_2m1_with_rule_counts_per_axis(fuzzy_models):

@@ -40,6 +40,7 @@ from typing import NamedTuple
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from .. import validation as V
 from .axis import Axis
@@ -54,6 +55,39 @@ __all__ = ["AxisBatch", "BatchSample", "BatchSnapshot"]
 
 #: Noise draws per axis made at once (the same numbers as one draw per period).
 _NOISE_BLOCK = 1024
+
+
+@njit(cache=True)
+def _drive_in(cur, lim, phi, ctrl, io, motor, out_i, out_sat):
+    """The drives' saturation: clip each current at its limit (as ``np.clip``), flag it,
+    and set the motor forces ``phi i`` (N) for the physics steps."""
+    for k in range(cur.size):
+        c = cur[k]
+        lo = -lim[k]
+        hi = lim[k]
+        out_sat[k] = c > hi or c < lo
+        if c < lo:
+            c = lo
+        if c > hi:
+            c = hi
+        out_i[k] = c
+        ctrl[k] = c
+        io[k, motor] = phi[k] * c
+
+
+@njit(cache=True)
+def _drive_out(q, quantised, res, x_prev, v_est, filtered, alpha, inv_T, x_out, v_out):
+    """The encoders' quantisation (``round(x / res) * res``, half to even as Python's round)
+    and the backward-difference velocity estimate with its optional low-pass."""
+    for k in range(q.size):
+        xk = q[k]
+        if quantised[k]:
+            xk = np.rint(xk / res[k]) * res[k]
+        vk = (xk - x_prev[k]) * inv_T
+        if filtered[k]:
+            vk = v_est[k] + alpha[k] * (vk - v_est[k])
+        x_out[k] = xk
+        v_out[k] = vk
 
 
 class BatchSample(NamedTuple):
@@ -208,7 +242,6 @@ class AxisBatch:
         res = [a.encoder_resolution for a in axes]
         self._quantised = np.array([r is not None for r in res])
         self._res = np.array([1.0 if r is None else r for r in res])
-        self._all_quantised = bool(self._quantised.all())
         alpha = [a._alpha for a in axes]
         self._filtered = np.array([al is not None for al in alpha])
         self._alpha = np.array([0.0 if al is None else al for al in alpha])
@@ -338,19 +371,25 @@ class AxisBatch:
         mujoco.mj_forward(self.model, self.data)
 
     # ---------------------------------------------------------------- stepping
+    def _noisy_positions(self, x):
+        """The true positions ``x`` with each noisy encoder's noise added (in place)."""
+        if self._buf_k >= self._buf.shape[1]:
+            self._buf_states = tuple(self._encoders[i].get_state() for i in self._noisy)
+            self._buf = np.array([self._encoders[i].rng.standard_normal(_NOISE_BLOCK)
+                                  for i in self._noisy])
+            self._buf_k = 0
+        x[self._noisy] += self._noise * self._buf[:, self._buf_k]
+        self._buf_k += 1
+        return x
+
     def _measure(self, x):
         """Encoder readings of the true positions ``x`` (noise, then quantisation), in place."""
         if self._noisy.size:
-            if self._buf_k >= self._buf.shape[1]:
-                self._buf_states = tuple(self._encoders[i].get_state() for i in self._noisy)
-                self._buf = np.array([self._encoders[i].rng.standard_normal(_NOISE_BLOCK)
-                                      for i in self._noisy])
-                self._buf_k = 0
-            x[self._noisy] += self._noise * self._buf[:, self._buf_k]
-            self._buf_k += 1
-        if self._all_quantised:
-            return np.round(x / self._res) * self._res
-        return np.where(self._quantised, np.round(x / self._res) * self._res, x)
+            x = self._noisy_positions(x)
+        out, unused = np.empty(self.n), np.empty(self.n)
+        _drive_out(x, self._quantised, self._res, x, x, self._filtered & False, self._alpha,
+                   0.0, out, unused)
+        return out
 
     def step(self, currents) -> BatchSample:
         """Hold ``currents`` (A, one per axis) for one control period; returns the samples.
@@ -376,20 +415,22 @@ class AxisBatch:
         if self._blocked is not None:
             raise RuntimeError(f"the batch was stopped by {self._blocked}; call "
                                f"restore(snapshot) or reset() first")
-        lim = self.current_limit
-        sat = (i > lim) | (i < -lim)
-        i = np.clip(i, -lim, lim)
-        self.data.ctrl[:] = i
-        self._lane.io_all[:, MOTOR] = self.force_constant * i
+        n = self.n
+        cur, sat = np.empty(n), np.empty(n, dtype=np.bool_)
+        _drive_in(i, self.current_limit, self.force_constant, self.data.ctrl, self._lane.io_all,
+                  MOTOR, cur, sat)
+        i = cur
         self._lane.run(self._nstep)
         if self._watch.changed():
             err = self._watch.error(self._k * self.control_period, self.control_period, batch=True)
             self._blocked = f"DivergenceError: {err}"
             raise err
-        x = self._measure(self.data.qpos.copy())
-        v = (x - self._x_prev) * self._inv_T
-        if self._filtered.any():
-            v = np.where(self._filtered, self._v_est + self._alpha * (v - self._v_est), v)
+        q = self.data.qpos
+        if self._noisy.size:
+            q = self._noisy_positions(q.copy())
+        x, v = np.empty(n), np.empty(n)
+        _drive_out(q, self._quantised, self._res, self._x_prev, self._v_est, self._filtered,
+                   self._alpha, self._inv_T, x, v)
         self._x_prev = x
         self._v_est = v
         self._cur = i

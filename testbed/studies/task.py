@@ -62,10 +62,11 @@ def run_task(spec_dict: dict, plants: list) -> list:
         warnings.simplefilter("ignore", RuntimeWarning)
         ident = identify_friction_batch([axis(j) for j in range(len(plants))], seed=seeds)
     names = [c.name for c in spec.controllers]
-    controllers, axes, owner = [], [], []
+    built = {c.name: [] for c in spec.controllers}     # controller -> [(plant j, controller)]
+    spare = {}                                          # plant j -> its axis, not yet used
     failed = {}
     for j in range(len(plants)):
-        a = axis(j)
+        a = spare[j] = axis(j)
         r = ident[j]
         ctx = ControllerContext.nominal(spec.axis, reference, current_limit=a.current_limit,
                                         friction_model=r.model.velocity_model(),
@@ -73,13 +74,18 @@ def run_task(spec_dict: dict, plants: list) -> list:
                                         force_constant_calibrated=float(r.calibration.phi))
         for c in spec.controllers:
             try:
-                ctrl = make_controller(c.name, ctx, factory=c.factory, options=c.options)
+                built[c.name].append((j, make_controller(c.name, ctx, factory=c.factory,
+                                                         options=c.options)))
             except (ValueError, RuntimeError, ArithmeticError) as exc:
                 failed[(j, c.name)] = f"controller could not be built: {exc}"
-                continue
+    # controller-major: each controller's axes are consecutive in the batch, so that its
+    # vectorised group reads and writes slices (every axis runs as it would alone)
+    controllers, axes, owner = [], [], []
+    for name in names:
+        for j, ctrl in built[name]:
             controllers.append(ctrl)
-            axes.append(a if not axes or owner[-1][0] != j else axis(j))
-            owner.append((j, c.name))
+            axes.append(spare.pop(j, None) or axis(j))
+            owner.append((j, name))
     metrics = {}
     if axes:
         batch = AxisBatch(axes)
