@@ -31,7 +31,7 @@ from __future__ import annotations
 import sys
 
 from ..studies.engine import SchedulerError, check_folder, check_scheduler, run_study
-from ..studies.spec import MAX_PLANTS, StudySpec
+from ..studies.spec import MAX_PLANTS, PLANTS_PER_TASK, StudySpec
 from ..validation import integer, real
 from .common import UsageError, option, print_table, scenario_main
 
@@ -73,8 +73,8 @@ def add_arguments(ap):
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="a running Dask scheduler (tcp://host:8786; default "
                          "DASK_SCHEDULER_ADDRESS if set)")
-    ap.add_argument("--plants-per-task", type=int, default=32,
-                    help="plants simulated together in one task (default 32)")
+    ap.add_argument("--plants-per-task", type=int, default=PLANTS_PER_TASK,
+                    help=f"plants simulated together in one task (default {PLANTS_PER_TASK})")
     ap.add_argument("--entry", type=float, default=ENTRY,
                     help=f"reference entry from rest, s (default {ENTRY:g}; 0: the paper's "
                          f"start)")

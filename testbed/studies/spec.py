@@ -7,7 +7,7 @@ Example (every key but ``controllers`` has a default)::
     seed = 0                   # plant i draws from default_rng([seed, i])
     duration = 40.0            # s, each closed-loop run
     settle = 10.0              # s, start of the metrics window
-    plants_per_task = 32       # plants simulated together in one task (one batch)
+    plants_per_task = 64       # plants simulated together in one task (one batch)
     baseline = "pid-fuzzy-ff"  # the controller the others are compared with
 
     [reference]                # the paper's sine by default, entered from rest
@@ -58,7 +58,8 @@ from .. import parameters as P
 from .. import validation as V
 from .population import Population, check_parameter
 
-__all__ = ["StudySpec", "load_spec", "ControllerSpec", "read_toml", "MAX_PLANTS", "MAX_DURATION"]
+__all__ = ["StudySpec", "load_spec", "ControllerSpec", "read_toml", "MAX_PLANTS", "MAX_DURATION",
+           "PLANTS_PER_TASK"]
 
 #: The most plants per grid point a spec may ask for (the plan of tasks is kept in memory).
 MAX_PLANTS = 100_000
@@ -66,6 +67,12 @@ MAX_PLANTS = 100_000
 MAX_DURATION = 3600.0
 #: s: the shortest closed-loop run of a study (10 control periods of the reference axes).
 MIN_DURATION = 0.01
+
+#: Default plants per task: the per-period Python work of a batch is paid once per task,
+#: so larger tasks are cheaper per plant (the 256-plant preset: 141 s wall with 64, 162 s
+#: with 32 on 2 workers, 2026-12-18) while 256 / 64 = 4 tasks still keep 2 workers busy.
+#: The split does not change any result (``tests/test_studies.py``).
+PLANTS_PER_TASK = 64
 
 _KEYS = {"name", "axis", "plants", "seed", "duration", "settle", "plants_per_task", "baseline",
          "reference", "plant", "population", "controllers", "max_error"}
@@ -150,7 +157,7 @@ class StudySpec:
                           le=MAX_DURATION, unit="s")
         settle = V.real("settle", d.get("settle", min(10.0, 0.5 * duration)), ge=0.0,
                         lt=duration, unit="s (< duration)")
-        ppt = V.integer("plants_per_task", d.get("plants_per_task", 32), ge=1)
+        ppt = V.integer("plants_per_task", d.get("plants_per_task", PLANTS_PER_TASK), ge=1)
         table = P.PAPER_SINE_LINEAR if axis == "linear" else P.PAPER_SINE_ROTARY
         ref = _table("reference", d.get("reference", {}))
         unknown = set(ref) - {"amplitude", "omega", "phase", "entry"}
