@@ -6,7 +6,8 @@ control period for all their axes.  Each loop body is the scalar
 controller's update (:meth:`testbed.AdaptiveBackstepping.update`,
 :meth:`testbed.PID.update`) written with the same floating-point operations
 in the same order - numba compiles ``+ - * /``, ``abs`` and ``sqrt`` to the
-IEEE operations Python does, with no fused multiply-add - so axis ``i``
+IEEE operations Python does, and without fastmath it fuses no multiply-add
+(none in these kernels' assembly on an AVX2/FMA machine) - so axis ``i``
 reproduces the single controller bit for bit (``tests/test_batch.py``).
 The friction model values are evaluated before the call
 (:class:`~testbed.controllers.packed.PackedModels`, the ``2m+1`` zeta path);
