@@ -15,13 +15,17 @@ The arithmetic is the single lane's (:func:`~.experiments.move_to`,
 :func:`~.experiments.run_plateaus`, :func:`~.acquisition.acquire`,
 :class:`~testbed.controllers.VelocityLoop`,
 :meth:`~testbed.observer.FrictionObserver.update`) written as the same
-expressions in the same order on arrays, so IEEE-identical; the timing rules
-are the single lane's own helpers.
+expressions in the same order, axis by axis, so IEEE-identical: the velocity
+references and PI loops of both machines (:func:`_currents`) and the
+acquisition's observer, sampling and phase bookkeeping (:func:`_sweep_after`)
+are compiled loops, called once per control period; the timing rules are the
+single lane's own helpers.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .acquisition import draw_indices
 from .experiments import (MOVE_MAX_TIME, MOVE_STILL_SPEED, MOVE_STILL_TIME, move_failed,
@@ -32,6 +36,93 @@ __all__ = ["Loops", "plateaus_batch", "sweeps_batch"]
 
 #: Phases of the per-axis machines.
 _MOVE, _SETTLE, _HOLD, _SWEEP, _DONE = 0, 1, 2, 3, 4
+
+
+@njit(cache=True)
+def _currents(vr, any_move, phase, target, x, kx, v_move, err, vm, integral, kp, ki_T, lim,
+              out):
+    """One period of the velocity references and PI loops of every axis; in place.
+
+    ``vr`` holds the references of the axes not in a move (m/s); an axis in a
+    move (phase ``_MOVE``) gets its P loop's ``clip(kx (target - x), +-v_move)``
+    (:meth:`Moves.reference`: ``err = target - x`` is kept for every axis).
+    The PI loop is :class:`Loops`: ``i = integral + kp e``, the integral held
+    while ``i`` is at the limit and ``e`` pushes further.  ``out``: currents, A.
+    """
+    for a in range(vr.size):
+        r = vr[a]
+        if any_move:
+            e = target[a] - x[a]
+            err[a] = e
+            if phase[a] == _MOVE:
+                y = kx * e
+                y = v_move if v_move < y else y        # np.minimum(v_move, y)
+                r = -v_move if -v_move > y else y      # np.maximum(-v_move, y)
+        ev = r - vm[a]
+        c = integral[a] + kp[a] * ev
+        hold = (c >= lim[a] and ev > 0.0) or (c <= -lim[a] and ev < 0.0)
+        if not hold:
+            integral[a] = integral[a] + ki_T[a] * ev
+        out[a] = c
+
+
+@njit(cache=True)
+def _sweep_after(any_move, phase, k, N, nxt, idx, j, x, vm, cur, phi, loads, offset, A,
+                 v_est, f_est, observer_v, out_x, out_v, out_f, final, err, tol, v_still,
+                 still, still_max, steps, max_steps, ref, base, vr_next):
+    """One period of the acquisition after the step, for every axis; in place.
+
+    The observer update (``A``: rows a11, a12, a21, a22, b11, b12, b21, b22 of
+    each axis), the sampled periods kept, the sweep's period count and its
+    end (``final``: the observer's v_est, f_est, e_v), the end of a move
+    (:meth:`Moves.finished`: the observer restarts at the measured velocity),
+    and the next period's velocity references ``vr_next``.  Returns the number
+    of axes whose sweep ended and the first axis whose move failed (-1: none).
+    """
+    n_done = 0
+    failed = -1
+    for a in range(x.size):
+        ph = phase[a]
+        ve = v_est[a]
+        fe = f_est[a]
+        v = vm[a]
+        u = (phi[a] * cur[a] - loads[a]) + offset[a]
+        vn = A[0, a] * ve + A[1, a] * fe + A[4, a] * u + A[5, a] * v
+        fn = A[2, a] * ve + A[3, a] * fe + A[6, a] * u + A[7, a] * v
+        v_est[a] = vn
+        f_est[a] = fn
+        if k[a] == nxt[a]:
+            jj = j[a]
+            out_x[a, jj] = x[a]
+            out_v[a, jj] = vn if observer_v else v
+            out_f[a, jj] = fn
+            j[a] = jj + 1
+            nxt[a] = idx[a, jj + 1]
+        if ph == _SWEEP:
+            k[a] += 1
+            if k[a] == N[a]:
+                phase[a] = _DONE
+                n_done += 1
+                final[0, a] = vn
+                final[1, a] = fn
+                final[2, a] = 0.5 * (ve + vn) - v
+        if any_move:
+            if abs(err[a]) < tol[a] and abs(v) < v_still:
+                still[a] += 1
+            else:
+                still[a] = 0
+            if ph == _MOVE:
+                steps[a] += 1
+                if still[a] > still_max:
+                    phase[a] = _SWEEP
+                    k[a] = 0
+                    v_est[a] = v
+                    f_est[a] = 0.0
+                elif steps[a] >= max_steps and failed < 0:
+                    failed = a
+        kk = k[a] if k[a] > 0 else 0
+        vr_next[a] = ref[base[a] + kk]
+    return n_done, failed
 
 
 class Loops:
@@ -49,14 +140,14 @@ class Loops:
         self.limit = np.array([np.inf if lp.limit is None else lp.limit for lp in loops])
         self.integral = np.zeros(len(loops))
 
-    def __call__(self, v_ref, v_meas):
-        """Currents (A) for the references ``v_ref`` and measurements ``v_meas`` (m/s)."""
-        e = v_ref - v_meas
-        i = self.integral + self.kp * e
-        lim = self.limit
-        hold = ((i >= lim) & (e > 0.0)) | ((i <= -lim) & (e < 0.0))
-        self.integral = np.where(hold, self.integral, self.integral + self.ki_T * e)
-        return i
+    def currents(self, v_ref, sample, moves, phase, any_move):
+        """Currents (A) for the references ``v_ref`` (m/s) of the axes not in a move and
+        the moves' P loops (``moves``, axes with phase ``_MOVE``) at ``sample``."""
+        out = np.empty(v_ref.size)
+        _currents(np.ascontiguousarray(v_ref, dtype=float), any_move, phase, moves.target,
+                  sample.x, moves.kx, moves.v_move, moves.err, sample.v, self.integral,
+                  self.kp, self.ki_T, self.limit, out)
+        return out
 
 
 class Moves:
@@ -89,18 +180,13 @@ class Moves:
         self.target = np.zeros(n)
         self.still = np.zeros(n, dtype=int)
         self.steps = np.zeros(n, dtype=int)
-        self.err = np.zeros(n)
+        self.err = np.zeros(n)                   # target - x, set by _currents
 
     def start(self, idx, target):
         """Axes ``idx`` begin a move to ``target`` (m)."""
         self.target[idx] = target
         self.still[idx] = 0
         self.steps[idx] = 0
-
-    def reference(self, x):
-        """Velocity references (m/s) of the position loop at encoder positions ``x`` (m)."""
-        self.err = err = self.target - x
-        return np.maximum(-self.v_move, np.minimum(self.v_move, self.kx * err))
 
     def finished(self, moving, s):
         """Indices of the ``moving`` axes whose move ended with sample ``s``."""
@@ -176,11 +262,8 @@ def plateaus_batch(batch, loops, speeds, settle, hold, bandwidth, labels, report
         moving = phase == _MOVE
         settling = phase == _SETTLE
         holding = phase == _HOLD
-        any_move = moving.any()
-        vr = velocity[p]
-        if any_move:
-            vr = np.where(moving, moves.reference(s.x), vr)
-        s = batch.step(loops(vr, s.v))
+        any_move = bool(moving.any())
+        s = batch.step(loops.currents(velocity[p], s, moves, phase, any_move))
         xs.append(s.x)
         vs.append(s.v)
         cur.append(s.current)
@@ -291,41 +374,23 @@ def sweeps_batch(batch, loops, plans, groups, vrefs, n, rngs, loads, observer_v,
     k = np.where(phase == _SWEEP, 0, -1)         # sweep period of each axis
     v_est, f_est = s.v.copy(), np.zeros(m)       # observer.reset(s.v, 0.0)
     final = np.empty((3, m))                     # the observers' v_est, f_est, e_v when done
+    A = np.ascontiguousarray([a11, a12, a21, a22, b11, b12, b21, b22], dtype=float)
+    phi_i, loads_i = np.asarray(phi, dtype=float), np.asarray(loads, dtype=float)
+    vr = ref[base + np.maximum(k, 0)]
     n_done, chunk, K = 0, max(1, int(N.max()) // 20), 0
     while n_done < m:
-        moving = phase == _MOVE
-        any_move = moving.any()
-        vr = ref[base + np.maximum(k, 0)]
-        if any_move:
-            vr = np.where(moving, moves.reference(s.x), vr)
-        s = batch.step(loops(vr, s.v))
-        u = (phi * s.current - loads) + offset      # observer.update(v, thrust): thrust + F0
-        vm = s.v
-        vn = a11 * v_est + a12 * f_est + b11 * u + b12 * vm
-        fn = a21 * v_est + a22 * f_est + b21 * u + b22 * vm
-        v_prev, v_est, f_est = v_est, vn, fn
-        hit = np.flatnonzero(k == nxt)
-        if hit.size:
-            jh = j[hit]
-            out_x[hit, jh] = s.x[hit]
-            out_v[hit, jh] = (vn if observer_v else vm)[hit]
-            out_f[hit, jh] = fn[hit]
-            j[hit] = jh = jh + 1
-            nxt[hit] = idx[hit, jh]
-        sweeping = phase == _SWEEP
-        k += sweeping
-        done = np.flatnonzero(sweeping & (k == N))
-        if done.size:
-            phase[done] = _DONE
-            n_done += done.size
-            final[0, done], final[1, done] = vn[done], fn[done]
-            final[2, done] = 0.5 * (v_prev[done] + vn[done]) - vm[done]
-        if any_move:
-            fin = moves.finished(moving, s)
-            phase[fin] = _SWEEP
-            k[fin] = 0
-            v_est[fin] = s.v[fin]
-            f_est[fin] = 0.0
+        any_move = bool((phase == _MOVE).any())
+        s = batch.step(loops.currents(vr, s, moves, phase, any_move))
+        vr = np.empty(m)
+        done, failed = _sweep_after(any_move, phase, k, N, nxt, idx, j, s.x, s.v, s.current,
+                                    phi_i, loads_i, offset, A, v_est, f_est, observer_v,
+                                    out_x, out_v, out_f, final, moves.err, moves.tol,
+                                    moves.v_still, moves.still, moves.still_max, moves.steps,
+                                    moves.max_steps, ref, base, vr)
+        if failed >= 0:
+            raise RuntimeError(f"{moves.names[failed]}: "
+                               f"{move_failed(moves.target[failed], MOVE_MAX_TIME, s.x[failed])}")
+        n_done += done
         K += 1
         if K % chunk == 0:
             report(n_done / m, f"acquire: {K * T:.1f} s, {n_done}/{m} axes done")
