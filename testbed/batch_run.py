@@ -218,6 +218,48 @@ def _accumulate(n, se2, maxe, si2, maxi, nsat, nlim, live, window, xref, x, cur,
 
 
 @njit(cache=True)
+def _before_step(cmd, alive, xt, xref, max_error, currents, code):
+    """Check the commands of the live axes and set the currents to apply; in place.
+
+    ``code[i]``: 0 (fine), 1 (a non-finite command), 2 (``|x_ref - x| >
+    max_error``; ``max_error`` inf: none) for an axis alive before the check;
+    the flagged axes get no current.  Returns the number flagged.
+    """
+    flagged = 0
+    for i in range(cmd.size):
+        code[i] = 0
+        if not alive[i]:
+            currents[i] = 0.0
+            continue
+        c = cmd[i]
+        if not np.isfinite(c):
+            code[i] = 1
+        elif abs(xref - xt[i]) > max_error:
+            code[i] = 2
+        if code[i]:
+            flagged += 1
+            currents[i] = 0.0
+        else:
+            currents[i] = c
+    return flagged
+
+
+@njit(cache=True)
+def _after_step(live, x_new, stroke, periods, hit):
+    """The period counts of the axes live in it, and which of them reached their stroke
+    (``hit``); returns the number that did."""
+    n_hit = 0
+    for i in range(live.size):
+        hit[i] = False
+        if live[i]:
+            periods[i] += 1
+            if abs(x_new[i]) >= stroke[i]:
+                hit[i] = True
+                n_hit += 1
+    return n_hit
+
+
+@njit(cache=True)
 def _normal_equations(final, xtx, xtd, cnt, idx, live, sat, window, par, X, vdd, m_o, fr, phi):
     """Last parameters, and the normal equations of A* over the unsaturated periods:
     ``[0]`` in the window, ``[1]`` all.  Member ``j`` of the group is axis ``idx[j]``; its
@@ -431,28 +473,30 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
             diverged[i] = why(i)
         alive[mask] = False
 
+    currents = np.zeros(n)
+    code = np.zeros(n, dtype=np.int64)
+    hit = np.zeros(n, dtype=np.bool_)
+    limit = np.inf if max_error is None else max_error
+    qpos = batch.data.qpos
     for k in range(nper):
         t_k = sample.t
         ref = reference(t_k)
-        xt = batch.x
-        vt = batch.v
+        xt = qpos.copy()
+        vt = batch.v if record else None
         for idx, g, per_axis in sel:
             if per_axis:
                 cmd[idx] = g.update(sample.x[idx], sample.v[idx], sample.saturated[idx], ref,
                                     t=t_k, current=sample.current[idx])
             else:
                 cmd[idx] = g.update(sample.x[idx], sample.v[idx], sample.saturated[idx], ref)
-        bad = ~np.isfinite(cmd)
-        if bad.any():
-            stop(bad, lambda i: f"non-finite current command {float(cmd[i])!r} at t = {t_k:.6g} s")
-        err = np.abs(ref.x - xt)
-        if max_error is not None:
-            far = err > max_error
-            if far.any():
-                stop(far, lambda i: (f"tracking error |x - x_ref| = {err[i]:.4g} exceeds "
-                                     f"max_error = {max_error:g} at t = {t_k:.6g} s"))
+        if _before_step(cmd, alive, xt, float(ref.x), limit, currents, code):
+            stop(code == 1,
+                 lambda i: (f"non-finite current command {float(cmd[i])!r} (the controller's "
+                            f"output) at t = {t_k:.6g} s"))
+            err = np.abs(ref.x - xt)
+            stop(code == 2, lambda i: (f"tracking error |x - x_ref| = {err[i]:.4g} exceeds "
+                                       f"max_error = {max_error:g} at t = {t_k:.6g} s"))
         live = alive.copy()
-        currents = np.where(live, cmd, 0.0)
         before = sample
         try:
             sample = batch.step(currents)
@@ -462,10 +506,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
             stop(live, lambda i: exc.reason if i == culprit else
                  f"stopped with the batch: {exc.reason}")
             break
-        x_new = batch.x
-        hit = live & (np.abs(x_new) >= stroke)
         # the period counts for the axes alive when it started (as the single lane's k += 1)
-        periods[live] += 1
+        n_hit = _after_step(live, qpos, stroke, periods, hit)
         if k % decimate == 0 and record:
             r = k // decimate
             t_rec[r], xr_rec[r] = t_k, ref.x
@@ -488,7 +530,8 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
                 _normal_equations(ga["final"], ga["xtx"], ga["xtd"], ga["cnt"], idx, live,
                                   sample.saturated, t_k >= settle, g.P, g.X, g.vd_dot,
                                   ga["m_o"], fr, ga["phi"])
-        if hit.any():
+        if n_hit:
+            x_new = batch.x
             stop(hit, lambda i: (f"position {x_new[i]:.6g} reached the stroke limit "
                                  f"+-{stroke[i]:g} at t = {sample.t:.6g} s"))
         if progress is not None and k % step_every == 0:

@@ -191,6 +191,28 @@ def test_rotary_batch(fuzzy_models):
              duration=1.0, settle=0.3, max_error=6.0)
 
 
+class FailingController(UserController):
+    """A user's P loop whose output turns NaN from ``t_fail`` s on."""
+
+    def __init__(self, kp, t_fail):
+        super().__init__(kp)
+        self.t_fail = t_fail
+
+    def update(self, sample, ref):
+        return math.nan if sample.t >= self.t_fail else super().update(sample, ref)
+
+
+def test_a_non_finite_command_stops_its_axis_as_alone():
+    """Axis 1's controller returns NaN at 0.3 s: it stops with the single lane's reason after
+    the single lane's periods; the others (one vectorised, one per axis) run on, bit for bit."""
+    run = _compare(HETERO[:3], lambda: [_pid(), FailingController(800.0, 0.3),
+                                        UserController(800.0)],
+                   tb.Sine(0.02, 6.0), duration=0.6, settle=0.1)
+    assert run.diverged[0] is None and run.diverged[2] is None
+    assert run.diverged[1].startswith("non-finite current command nan (the controller's "
+                                      "output) at t = 0.3 s")
+
+
 def test_one_axis_diverges_the_others_run_on():
     """Axis 1 has a 0.05 A current limit: it cannot follow a sine that needs
     2.7 m/s^2 (0.56 A) and leaves the 10 cm error band (as it does alone); axis 2
