@@ -89,13 +89,16 @@ def test_local_cluster_gives_the_serial_table_and_resumes(serial, tmp_path):
     assert len(list((out / "tasks").glob("task-*.json"))) == len(task_plan(load_spec(_spec())))
 
 
-def test_the_split_into_tasks_does_not_change_the_table(serial, tmp_path):
+def test_the_split_into_tasks_does_not_change_the_table(serial, tmp_path, capsys):
     """8 plants in tasks of 5 and 3 (one batch per task) against tasks of 4 and 4: every
-    axis of a batch runs as it would alone, so the table is the same, bit for bit."""
+    axis of a batch runs as it would alone, so the table is the same, bit for bit.  The
+    progress bar counts the tasks."""
     out0, _ = serial
-    run_study(_spec(plants_per_task=5), tmp_path, workers=0, plots=False)
+    run_study(_spec(plants_per_task=5), tmp_path, workers=0, plots=False, progress=True)
     assert len(list((tmp_path / "tasks").glob("task-*.json"))) == 2
     assert (tmp_path / "results.csv").read_text() == (out0 / "results.csv").read_text()
+    err = capsys.readouterr().err
+    assert "study: 100%" in err and "2/2" in err and "task" in err
 
 
 def test_another_study_in_the_same_folder_is_refused(serial):

@@ -33,6 +33,7 @@ from pathlib import Path
 
 from .. import validation as V
 from ..output import write_json
+from ..progress import bar as progress_bar
 from .spec import StudySpec, load_spec
 
 __all__ = ["run_study", "task_plan", "TASKS_DIR", "check_scheduler", "SchedulerError"]
@@ -141,17 +142,6 @@ def _finished(out: Path, i: int, fingerprint: str, plants: list):
     return d
 
 
-def _progress(total, initial, enabled):
-    if not enabled:
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:                  # pragma: no cover - tqdm is a dependency
-        return None
-    return tqdm(total=total, initial=initial, unit="task", desc="study",
-                disable=None if enabled is None else not enabled, file=sys.stderr)
-
-
 def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=None,
               task_fn=None, report=True, plots=True):
     """Run (or resume) ``spec`` into the folder ``out``; returns the summary dict.
@@ -213,15 +203,14 @@ def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=No
     if done:
         print(f"study: {len(done)} of {len(plan)} tasks already done in {out}; "
               f"computing the other {len(todo)}", file=sys.stderr, flush=True)
-    bar = _progress(len(plan), len(done), progress)
+    bar = progress_bar(len(plan), desc="study", unit="task", show=progress, initial=len(done))
     spec_dict = spec.to_dict()
 
     def save(i, rows):
         d = {"fingerprint": fp, "task": i, "plants": plan[i], "rows": rows}
         write_json(_task_path(out, i), d)
         done[i] = d
-        if bar is not None:
-            bar.update(1)
+        bar.update(1)
 
     try:
         if todo and workers == 0 and not scheduler:
@@ -230,8 +219,7 @@ def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=No
         elif todo:
             _run_dask(todo, plan, spec_dict, task_fn, save, workers, scheduler, retries, fp)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     rows = [r for i in sorted(done) for r in done[i]["rows"]]
     if not report:
         return {"tasks": len(plan), "rows": rows}
