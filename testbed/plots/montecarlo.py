@@ -53,7 +53,7 @@ def error_cdfs(rows, controllers, *, error_scale=1e6, error_unit="um", title="")
         if c not in medians:
             continue
         rms, failed, mx, _ = medians[c]
-        lab = f"{c}\n  median RMS {rms:.3g}, max {mx:.3g} {error_unit}"
+        lab = f"{c}\n  medians: RMS {rms:.3g} {error_unit}, max {mx:.3g} {error_unit}"
         if failed:
             lab += f"; {failed} failed"
         handles.append(axes[0][1].plot([], [], color=_colour(c, i), lw=1.8, label=lab)[0])
