@@ -34,12 +34,14 @@ from .pid import PID
 __all__ = ["vectorise", "BatchBackstepping", "BatchPID", "PerAxis"]
 
 
-def _column(controllers, name, dtype=float):
-    return np.array([getattr(c, name) for c in controllers], dtype=dtype)
+def _limit(c):
+    return np.inf if c.current_limit is None else c.current_limit
 
 
-def _limits(controllers):
-    return np.array([np.inf if c.current_limit is None else c.current_limit for c in controllers])
+def _coefficients(controllers, getters, order):
+    """The kernel's coefficient array: row ``r`` is ``getters[order[r]](c)`` of each
+    controller ``c`` (one column per axis)."""
+    return np.array([[float(getters[name](c)) for c in controllers] for name in order])
 
 
 class BatchBackstepping:
@@ -63,20 +65,14 @@ class BatchBackstepping:
         self.structure, self.law, self.regressor_kind = key
         self.parameter_names = c0.parameter_names
         cs = self.controllers
-        self.k1, self.k2 = _column(cs, "k1"), _column(cs, "k2")
-        self.phiN = _column(cs, "force_constant_nominal")
-        self.m_oN = _column(cs, "m_oN")
-        self.period = _column(cs, "period")
-        self.delta = _column(cs, "delta")
-        self.limit = _limits(cs)
         self.gamma = np.array([c.gamma for c in cs])
         self.initial = np.array([c.initial for c in cs])
-        n = self.n
-        g1 = self.gamma[:, 1] if self.gamma.shape[1] > 1 else np.zeros(n)
-        cols = {"k1": self.k1, "k2": self.k2, "phiN": self.phiN, "m_oN": self.m_oN,
-                "period": self.period, "delta": self.delta, "limit": self.limit,
-                "g0": self.gamma[:, 0], "g1": g1}
-        self._K = np.ascontiguousarray([cols[r] for r in BS_ROWS], dtype=float)
+        rows = {"k1": lambda c: c.k1, "k2": lambda c: c.k2,
+                "phiN": lambda c: c.force_constant_nominal, "m_oN": lambda c: c.m_oN,
+                "period": lambda c: c.period, "delta": lambda c: c.delta,
+                "limit": _limit, "g0": lambda c: c.gamma[0],
+                "g1": lambda c: c.gamma[1] if c.gamma.size > 1 else 0.0}
+        self._K = _coefficients(cs, rows, BS_ROWS)
         self._codes = (STRUCTURES[self.structure], LAWS[self.law],
                        self.regressor_kind == "desired")
         if self.structure == "2m+1":
@@ -199,34 +195,22 @@ class BatchPID:
         self.two = key[0] == 2
         self.anti_windup = key[1]
         self.ff_velocity = key[2]
-        self.A00 = np.array([c._A[0][0] for c in cs])
-        self.A11 = np.array([c._A[1][1] for c in cs])
-        self.B00 = np.array([c._B[0][0] for c in cs])
-        self.B10 = np.array([c._B[1][0] for c in cs])
-        self.C0 = np.array([c._C[0] for c in cs])
-        self.C1 = np.array([c._C[1] for c in cs])
-        self.D0 = np.array([c._D[0] for c in cs])
-        if self.two:
-            self.B01 = np.array([c._B[0][1] for c in cs])
-            self.B11 = np.array([c._B[1][1] for c in cs])
-            self.D1 = np.array([c._D[1] for c in cs])
-        self.ci = np.array([c._ci for c in cs])
-        self.limit = _limits(cs)
-        self.period = _column(cs, "period")
-        self.tracking_time = np.array([c.tracking_time or np.inf for c in cs])
         self.has_ff = np.array([c._ff is not None for c in cs])
-        self.phiN = np.array([c.force_constant_nominal or 1.0 for c in cs])
         self.models = PackedModels([c.feedforward if c._ff is not None else None for c in cs]) \
             if self.has_ff.any() else None
-        zero = np.zeros(self.n)
-        cols = {"A00": self.A00, "A11": self.A11, "B00": self.B00, "B10": self.B10,
-                "B01": getattr(self, "B01", zero), "B11": getattr(self, "B11", zero),
-                "C0": self.C0, "C1": self.C1, "D0": self.D0, "D1": getattr(self, "D1", zero),
-                "ci": self.ci, "limit": self.limit, "period": self.period,
-                "tracking_time": self.tracking_time, "phiN": self.phiN}
-        self._K = np.ascontiguousarray([cols[r] for r in PID_ROWS], dtype=float)
+        two = self.two
+        rows = {"A00": lambda c: c._A[0][0], "A11": lambda c: c._A[1][1],
+                "B00": lambda c: c._B[0][0], "B10": lambda c: c._B[1][0],
+                "B01": lambda c: c._B[0][1] if two else 0.0,
+                "B11": lambda c: c._B[1][1] if two else 0.0,
+                "C0": lambda c: c._C[0], "C1": lambda c: c._C[1], "D0": lambda c: c._D[0],
+                "D1": lambda c: c._D[1] if two else 0.0, "ci": lambda c: c._ci,
+                "limit": _limit, "period": lambda c: c.period,
+                "tracking_time": lambda c: c.tracking_time,
+                "phiN": lambda c: c.force_constant_nominal or 1.0}
+        self._K = _coefficients(cs, rows, PID_ROWS)
         self._aw = ANTI_WINDUP[self.anti_windup]
-        self._zero = zero
+        self._zero = np.zeros(self.n)                  # f without feedforward
         self._y = np.zeros(self.n)
         self.reset()
 

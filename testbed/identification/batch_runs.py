@@ -375,15 +375,14 @@ def sweeps_batch(batch, loops, plans, groups, vrefs, n, rngs, loads, observer_v,
     v_est, f_est = s.v.copy(), np.zeros(m)       # observer.reset(s.v, 0.0)
     final = np.empty((3, m))                     # the observers' v_est, f_est, e_v when done
     A = np.ascontiguousarray([a11, a12, a21, a22, b11, b12, b21, b22], dtype=float)
-    phi_i, loads_i = np.asarray(phi, dtype=float), np.asarray(loads, dtype=float)
-    vr = ref[base + np.maximum(k, 0)]
+    loads = np.asarray(loads, dtype=float)
+    vr = ref[base + np.maximum(k, 0)]             # then written by _sweep_after, in place
     n_done, chunk, K = 0, max(1, int(N.max()) // 20), 0
     while n_done < m:
         any_move = bool((phase == _MOVE).any())
         s = batch.step(loops.currents(vr, s, moves, phase, any_move))
-        vr = np.empty(m)
         done, failed = _sweep_after(any_move, phase, k, N, nxt, idx, j, s.x, s.v, s.current,
-                                    phi_i, loads_i, offset, A, v_est, f_est, observer_v,
+                                    phi, loads, offset, A, v_est, f_est, observer_v,
                                     out_x, out_v, out_f, final, moves.err, moves.tol,
                                     moves.v_still, moves.still, moves.still_max, moves.steps,
                                     moves.max_steps, ref, base, vr)

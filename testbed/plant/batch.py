@@ -41,6 +41,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from .. import validation as V
 from .axis import Axis
@@ -75,14 +76,26 @@ def _drive_in(cur, lim, phi, ctrl, io, motor, out_i, out_sat):
         io[k, motor] = phi[k] * c
 
 
+@register_jitable
+def _count(x, quantised, res):
+    """An encoder reading of ``x``: ``round(x / res) * res`` (half to even, as Python's
+    ``round`` in :class:`~testbed.plant.drive.Encoder`), or ``x`` for an exact encoder."""
+    return np.rint(x / res) * res if quantised else x
+
+
+@njit(cache=True)
+def _readings(q, quantised, res, out):
+    """The encoder readings of the positions ``q`` (after any noise)."""
+    for k in range(q.size):
+        out[k] = _count(q[k], quantised[k], res[k])
+
+
 @njit(cache=True)
 def _drive_out(q, quantised, res, x_prev, v_est, filtered, alpha, inv_T, x_out, v_out):
-    """The encoders' quantisation (``round(x / res) * res``, half to even as Python's round)
-    and the backward-difference velocity estimate with its optional low-pass."""
+    """The encoder readings (:func:`_count`) and the backward-difference velocity
+    estimate with its optional low-pass."""
     for k in range(q.size):
-        xk = q[k]
-        if quantised[k]:
-            xk = np.rint(xk / res[k]) * res[k]
+        xk = _count(q[k], quantised[k], res[k])
         vk = (xk - x_prev[k]) * inv_T
         if filtered[k]:
             vk = v_est[k] + alpha[k] * (vk - v_est[k])
@@ -386,9 +399,8 @@ class AxisBatch:
         """Encoder readings of the true positions ``x`` (noise, then quantisation), in place."""
         if self._noisy.size:
             x = self._noisy_positions(x)
-        out, unused = np.empty(self.n), np.empty(self.n)
-        _drive_out(x, self._quantised, self._res, x, x, self._filtered & False, self._alpha,
-                   0.0, out, unused)
+        out = np.empty(self.n)
+        _readings(x, self._quantised, self._res, out)
         return out
 
     def step(self, currents) -> BatchSample:
