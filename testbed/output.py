@@ -125,8 +125,16 @@ def _raise_for(signum):
     raise Terminated(signum)
 
 
+#: the first signal :func:`interruptible`'s handler received in the running block (main
+#: thread only: Python runs signal handlers there), or None
+_RECEIVED = None
+
+
 def _on_signal(signum, frame):
     """The handler of :func:`interruptible`: raise now, or when the file being written is done."""
+    global _RECEIVED
+    if _RECEIVED is None:
+        _RECEIVED = signum
     if _holding():
         if getattr(_HOLD, "pending", None) is None:
             _HOLD.pending = signum
@@ -157,6 +165,14 @@ def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
     on exit.  Outside the main thread (where Python cannot install handlers)
     the block runs unchanged.
 
+    A signal can arrive while C code calls back into Python, e.g. a
+    pybind11 argument conversion in ``mujoco`` (``joint.damping = [...]``);
+    such code may clear the interruption and raise its own error instead
+    (``TypeError: incompatible function arguments``).  So when the block ends
+    with any other exception after one of these signals was received, the
+    block raises the interruption, chained ``from`` that exception: the run
+    stops as interrupted, not with a misleading traceback.
+
     Parameters
     ----------
     signals : sequence of int
@@ -177,12 +193,24 @@ def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    global _RECEIVED
+    outer, _RECEIVED = _RECEIVED, None
     previous = {s: signal.signal(s, _on_signal) for s in signals}
     try:
         yield
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:
+        if _RECEIVED is None:
+            raise
+        try:
+            _raise_for(_RECEIVED)
+        except KeyboardInterrupt as interruption:
+            raise interruption from exc
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        _RECEIVED = outer if outer is not None else _RECEIVED   # an outer block sees it too
 
 
 @contextmanager

@@ -190,3 +190,53 @@ def test_a_failed_write_under_a_signal_leaves_no_temporary(tmp_path):
                 os.kill(os.getpid(), signal.SIGINT)
                 raise OSError("disk full")              # the write fails: nothing is kept
     assert list(tmp_path.iterdir()) == []
+
+
+class _SignalOnConversion:
+    """A number whose conversion to float sends ``sig`` to this process: the signal's
+    handler runs inside the C code converting it (CI's failure of 2026-12-18:
+    SIGTERM during ``joint.damping = [...]`` in the plant's model build)."""
+
+    def __init__(self, sig):
+        self.sig = sig
+
+    def __float__(self):
+        os.kill(os.getpid(), self.sig)
+        return 1.0
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["term", "int"])
+def test_a_signal_inside_a_mujoco_argument_conversion_is_an_interruption(sig):
+    import mujoco
+
+    from testbed.output import interruptible
+
+    joint = mujoco.MjSpec().worldbody.add_body().add_joint()
+    # unguarded, the conversion clears the interruption and raises its own TypeError
+    previous = signal.signal(sig, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
+    try:
+        with pytest.raises(TypeError, match="incompatible function arguments"):
+            joint.damping = [_SignalOnConversion(sig), 0.0, 0.0]
+    finally:
+        signal.signal(sig, previous)
+    with pytest.raises(KeyboardInterrupt) as exc:
+        with interruptible():
+            joint.damping = [_SignalOnConversion(sig), 0.0, 0.0]
+    assert getattr(exc.value, "signum", signal.SIGINT) == sig
+    assert isinstance(exc.value.__cause__, TypeError)           # what the C code raised
+
+
+def test_an_error_without_a_signal_passes_through_interruptible_unchanged():
+    from testbed.output import Terminated, interruptible
+
+    with pytest.raises(ValueError, match="^plain$") as exc:
+        with interruptible():
+            raise ValueError("plain")
+    assert exc.value.__cause__ is None
+    with interruptible():                                    # a signal handled inside its block
+        with pytest.raises(Terminated):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)
+    with pytest.raises(ValueError, match="^second$"):         # ... is not the next block's
+        with interruptible():
+            raise ValueError("second")
