@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 
 from . import validation as V
+from .interrupts import check_interrupted
 from .controllers.batch import PerAxis, vectorise
 from .plant.batch import AxisBatch
 from .plant.faults import DivergenceError
@@ -534,8 +535,10 @@ def simulate_batch(batch, controllers, reference, duration, *, settle=0.0, max_e
             x_new = batch.x
             stop(hit, lambda i: (f"position {x_new[i]:.6g} reached the stroke limit "
                                  f"+-{stroke[i]:g} at t = {sample.t:.6g} s"))
-        if progress is not None and k % step_every == 0:
-            progress(k / nper)
+        if k % step_every == 0:
+            check_interrupted()
+            if progress is not None:
+                progress(k / nper)
         if not alive.any():
             break
     if progress is not None:

@@ -129,7 +129,8 @@ def _study(args, parser) -> int:
     """``testbed study SPEC.toml``: check, load, run or resume, print the table."""
     import time
 
-    from .output import interruptible, new_run_dir
+    from .interrupts import interruptible
+    from .output import new_run_dir
     from .scenarios.common import (UsageError, _output_folder, check_out, interrupted_exit,
                                    option, report_usage_error)
     from .scenarios.monte_carlo import print_summary
@@ -137,26 +138,26 @@ def _study(args, parser) -> int:
     from .studies.spec import load_spec
     from .validation import integer
 
+    t0 = time.perf_counter()
+    out = None                             # the study's folder, once made
     try:
-        if args.workers is not None:
-            option(integer, "--workers", args.workers, ge=0)
-        option(check_scheduler, "--scheduler", args.scheduler)
-        check_out(args.out)
-        try:
-            spec = load_spec(args.spec)
-        except (OSError, ValueError, TypeError) as exc:
-            raise UsageError(str(exc)) from None
-        out = _output_folder(f"study-{spec.name}", args.out, args.force, resumable=True) \
-            if args.out else new_run_dir(f"study-{spec.name}")
-        option(check_folder, spec, out, "--out")
+        with interruptible():              # before the folder exists: no unhandled window
+            if args.workers is not None:
+                option(integer, "--workers", args.workers, ge=0)
+            option(check_scheduler, "--scheduler", args.scheduler)
+            check_out(args.out)
+            try:
+                spec = load_spec(args.spec)
+            except (OSError, ValueError, TypeError) as exc:
+                raise UsageError(str(exc)) from None
+            out = _output_folder(f"study-{spec.name}", args.out, args.force, resumable=True) \
+                if args.out else new_run_dir(f"study-{spec.name}")
+            option(check_folder, spec, out, "--out")
+            summary = run_study(spec, out, workers=args.workers, scheduler=args.scheduler,
+                                plots=not args.no_plots)
     except UsageError as exc:
         report_usage_error(parser, exc)
         raise
-    t0 = time.perf_counter()
-    try:
-        with interruptible():
-            summary = run_study(spec, out, workers=args.workers, scheduler=args.scheduler,
-                                plots=not args.no_plots)
     except SchedulerError as exc:
         report_usage_error(parser, f"--scheduler: {exc}")
         raise UsageError(f"--scheduler: {exc}") from None

@@ -13,13 +13,13 @@ files (``testbed run NAME --out DIR --force``), never anything else in the
 folder.  A folder written before manifests existed falls back to the names
 scenarios wrote then (:data:`LEGACY_OUTPUTS`).
 
-Interruption.  Inside :func:`interruptible` (the ``testbed`` command runs
-every scenario and study in it) SIGTERM is handled as SIGINT is: it raises
-:class:`Terminated` (a :class:`KeyboardInterrupt`), so every writer's
-cleanup runs.  While a file is being written through :func:`atomic_path`, a
-SIGINT or SIGTERM is held until the file is complete and in place (or its
-temporary removed), then raised: an interrupted run leaves complete files
-only, never a hidden temporary.
+Interruption (:mod:`testbed.interrupts`).  Inside :func:`interruptible` (the
+``testbed`` command runs every scenario and study in it) SIGTERM is handled
+as SIGINT is: it raises :class:`Terminated` (a :class:`KeyboardInterrupt`),
+so every writer's cleanup runs.  While a file is being written through
+:func:`atomic_path`, a SIGINT or SIGTERM is held until the file is complete
+and in place (or its temporary removed), then raised: an interrupted run
+leaves complete files only, never a hidden temporary.
 """
 
 from __future__ import annotations
@@ -29,15 +29,15 @@ import fnmatch
 import json
 import math
 import os
-import signal
 import tempfile
-import threading
 import time
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
 
 import numpy as np
+
+from .interrupts import Terminated, hold_signals, interruptible
 
 __all__ = ["new_run_dir", "atomic_path", "write_json", "write_npz", "save_figure", "to_jsonable",
            "MANIFEST", "LEGACY_OUTPUTS", "recording", "previous_outputs", "clear_outputs",
@@ -100,119 +100,6 @@ def _umask() -> int:
 SLOW_WRITE_ENV = "TESTBED_SLOW_WRITE"
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM (or another termination signal) received inside :func:`interruptible`.
-
-    A :class:`KeyboardInterrupt`, so that code which cleans up on Ctrl-C cleans
-    up on SIGTERM too.  ``signum`` is the signal's number.
-    """
-
-    def __init__(self, signum=signal.SIGTERM):
-        super().__init__(f"terminated by {signal.Signals(signum).name}")
-        self.signum = int(signum)
-
-
-_HOLD = threading.local()          # per thread: depth of atomic writes, a held signal
-
-
-def _holding() -> int:
-    return getattr(_HOLD, "depth", 0)
-
-
-def _raise_for(signum):
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    raise Terminated(signum)
-
-
-#: the first signal :func:`interruptible`'s handler received in the running block (main
-#: thread only: Python runs signal handlers there), or None
-_RECEIVED = None
-
-
-def _on_signal(signum, frame):
-    """The handler of :func:`interruptible`: raise now, or when the file being written is done."""
-    global _RECEIVED
-    if _RECEIVED is None:
-        _RECEIVED = signum
-    if _holding():
-        if getattr(_HOLD, "pending", None) is None:
-            _HOLD.pending = signum
-        return
-    _raise_for(signum)
-
-
-@contextmanager
-def _hold_signals():
-    """Hold the signals of :func:`interruptible` inside the block; raise a held one after it."""
-    _HOLD.depth = _holding() + 1
-    try:
-        yield
-    finally:
-        _HOLD.depth -= 1
-        if not _HOLD.depth:
-            pending, _HOLD.pending = getattr(_HOLD, "pending", None), None
-            if pending is not None:
-                _raise_for(pending)
-
-
-@contextmanager
-def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
-    """Inside the block, SIGTERM raises :class:`Terminated` as SIGINT raises KeyboardInterrupt.
-
-    Both are held while :func:`atomic_path` writes a file and raised once it
-    is complete (see the module docstring); the previous handlers are restored
-    on exit.  Outside the main thread (where Python cannot install handlers)
-    the block runs unchanged.
-
-    A signal can arrive while C code calls back into Python, e.g. a
-    pybind11 argument conversion in ``mujoco`` (``joint.damping = [...]``);
-    such code may clear the interruption and raise its own error instead
-    (``TypeError: incompatible function arguments``).  So when the block ends
-    with any other exception after one of these signals was received, the
-    block raises the interruption, chained ``from`` that exception: the run
-    stops as interrupted, not with a misleading traceback.
-
-    Parameters
-    ----------
-    signals : sequence of int
-        The signals handled (default SIGINT and SIGTERM).
-
-    Examples
-    --------
-    >>> import os, signal
-    >>> with interruptible():
-    ...     try:
-    ...         os.kill(os.getpid(), signal.SIGTERM)
-    ...         for _ in range(10 ** 6):
-    ...             pass
-    ...     except Terminated as exc:
-    ...         print(exc.signum == signal.SIGTERM)
-    True
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    global _RECEIVED
-    outer, _RECEIVED = _RECEIVED, None
-    previous = {s: signal.signal(s, _on_signal) for s in signals}
-    try:
-        yield
-    except KeyboardInterrupt:
-        raise
-    except Exception as exc:
-        if _RECEIVED is None:
-            raise
-        try:
-            _raise_for(_RECEIVED)
-        except KeyboardInterrupt as interruption:
-            raise interruption from exc
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
-        _RECEIVED = outer if outer is not None else _RECEIVED   # an outer block sees it too
-
-
 @contextmanager
 def atomic_path(path, suffix: str = ".tmp"):
     """Yield a temporary path beside ``path``; rename it into place if the block succeeds.
@@ -235,7 +122,7 @@ def atomic_path(path, suffix: str = ".tmp"):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with _hold_signals():
+    with hold_signals():
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
         tmp = Path(tmp)
         try:

@@ -23,6 +23,7 @@ import warnings
 import numpy as np
 
 from . import validation as V
+from .interrupts import check_interrupted
 from .plant.faults import DivergenceError
 from .run import Run
 
@@ -250,6 +251,7 @@ def simulate(axis, controller, reference, duration, *, settle=0.0, progress=None
             if (k & 1023) == 1023:
                 prog.update((k + 1 - done) * h)
                 done = k + 1
+                check_interrupted()
         else:
             k = n
     finally:

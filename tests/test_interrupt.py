@@ -161,7 +161,8 @@ def test_an_interrupted_study_keeps_its_finished_tasks_and_resumes(tmp_path):
 
 
 def test_a_signal_during_an_atomic_write_is_held_until_the_file_is_in_place(tmp_path):
-    from testbed.output import Terminated, atomic_path, interruptible
+    from testbed.interrupts import Terminated, interruptible
+    from testbed.output import atomic_path
 
     target = tmp_path / "a.txt"
     before = signal.getsignal(signal.SIGTERM)
@@ -181,7 +182,8 @@ def test_a_signal_during_an_atomic_write_is_held_until_the_file_is_in_place(tmp_
 
 
 def test_a_failed_write_under_a_signal_leaves_no_temporary(tmp_path):
-    from testbed.output import atomic_path, interruptible
+    from testbed.interrupts import interruptible
+    from testbed.output import atomic_path
 
     with pytest.raises(KeyboardInterrupt):
         with interruptible():
@@ -209,7 +211,7 @@ class _SignalOnConversion:
 def test_a_signal_inside_a_mujoco_argument_conversion_is_an_interruption(sig):
     import mujoco
 
-    from testbed.output import interruptible
+    from testbed.interrupts import interruptible
 
     joint = mujoco.MjSpec().worldbody.add_body().add_joint()
     # unguarded, the conversion clears the interruption and raises its own TypeError
@@ -227,7 +229,7 @@ def test_a_signal_inside_a_mujoco_argument_conversion_is_an_interruption(sig):
 
 
 def test_an_error_without_a_signal_passes_through_interruptible_unchanged():
-    from testbed.output import Terminated, interruptible
+    from testbed.interrupts import Terminated, interruptible
 
     with pytest.raises(ValueError, match="^plain$") as exc:
         with interruptible():
@@ -240,3 +242,103 @@ def test_an_error_without_a_signal_passes_through_interruptible_unchanged():
     with pytest.raises(ValueError, match="^second$"):         # ... is not the next block's
         with interruptible():
             raise ValueError("second")
+
+
+def _ignored_signal(sig=signal.SIGTERM):
+    """A C function pointer whose Python body sends ``sig``: ctypes runs the handler inside
+    the callback, prints "Exception ignored on calling ctypes callback function" and
+    returns as if nothing happened (as llvmlite's object cache does while numba loads a
+    compiled function: CI's lost SIGTERMs of 2026-12-18, runs that finished with status 0)."""
+    import ctypes
+
+    return ctypes.CFUNCTYPE(None)(lambda: os.kill(os.getpid(), sig))
+
+
+def test_an_interruption_python_ignores_is_raised_at_the_next_check(capsys):
+    from testbed.interrupts import Terminated, check_interrupted, interruptible
+
+    ignored, after = _ignored_signal(), []
+    with pytest.raises(Terminated) as exc:
+        with interruptible():
+            ignored()
+            after.append("the callback returned")          # the exception did not propagate
+            check_interrupted()
+            after.append("the check let it pass")
+    assert after == ["the callback returned"]
+    assert exc.value.signum == signal.SIGTERM
+    assert "Exception ignored" not in capsys.readouterr().err   # it was raised, not ignored
+
+
+def test_an_ignored_interruption_ends_its_block_without_a_check():
+    from testbed.interrupts import interruptible
+
+    ignored = _ignored_signal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        with interruptible():
+            ignored()
+    with interruptible():                              # the next block starts clean
+        pass
+
+
+class _SignalAt:
+    """A P loop that triggers ``ignored`` once when its sample time reaches ``t_signal`` s and
+    records the last time it was called."""
+
+    def __init__(self, ignored, t_signal):
+        self.ignored, self.t_signal, self.last = ignored, t_signal, None
+
+    def reset(self):
+        pass
+
+    def update(self, sample, ref):
+        if self.last is not None and self.last < self.t_signal <= sample.t:
+            self.ignored()
+        self.last = sample.t
+        return 3000.0 * (ref.x - sample.x)
+
+
+def test_a_simulation_stops_within_1024_periods_of_an_ignored_interruption():
+    import testbed as tb
+    from testbed.interrupts import Terminated, interruptible
+
+    axis = tb.LinearStage()
+    axis.reset()
+    c = _SignalAt(_ignored_signal(), 0.1)
+    with pytest.raises(Terminated):
+        with interruptible():
+            tb.simulate(axis, c, tb.Sine(0.02, 6.0), 3.0)
+    assert 0.1 <= c.last < 0.1 + 1024e-3                   # 1 ms control period
+
+
+def test_a_batch_simulation_stops_within_1_percent_of_an_ignored_interruption():
+    import testbed as tb
+    from testbed.interrupts import Terminated, interruptible
+
+    batch = tb.AxisBatch([tb.LinearStage() for _ in range(2)])
+    cs = [_SignalAt(_ignored_signal(), 0.1), _SignalAt(lambda: None, 0.1)]
+    with pytest.raises(Terminated):
+        with interruptible():
+            tb.simulate_batch(batch, cs, tb.Sine(0.02, 6.0), 3.0)
+    assert 0.1 <= cs[1].last < 0.1 + 0.01 * 3.0 + 1e-3      # 1 % of 3000 periods, and one
+
+
+def test_an_interrupted_exit_prints_nothing_after_its_line():
+    """An object an interruption left half built fails in ``__del__`` at exit (llvmlite's
+    pass managers: "Exception ignored in: ObjectRef.__del__ ... AttributeError"); the
+    interrupted exit's line stays the last one on stderr.  Without the exit, Python prints it
+    (the premise)."""
+    script = ("import sys\n"
+              "class HalfBuilt:\n"
+              "    def __del__(self):\n"
+              "        raise AttributeError('no _as_parameter_')\n"
+              "kept = HalfBuilt()\n"
+              "if sys.argv[1] == 'exit':\n"
+              "    from testbed.interrupts import Terminated\n"
+              "    from testbed.scenarios.common import interrupted_exit\n"
+              "    raise interrupted_exit(Terminated(), 'testbed run x')\n")
+    for how, status, last in [("exit", 143, "testbed run x: interrupted by SIGTERM"),
+                              ("plain", 0, "AttributeError: no _as_parameter_")]:
+        proc = subprocess.run([sys.executable, "-c", script, how], capture_output=True,
+                              text=True, timeout=120)
+        assert proc.returncode == status, proc.stderr
+        assert proc.stderr.strip().splitlines()[-1] == last, proc.stderr

@@ -11,8 +11,8 @@ import tempfile
 import time
 from numbers import Real
 
-from ..output import (clear_outputs, interruptible, new_run_dir, previous_outputs, recording,
-                      write_json)
+from ..interrupts import interruptible, quiet_teardown
+from ..output import clear_outputs, new_run_dir, previous_outputs, recording, write_json
 from ..validation import choice, integer, real
 
 __all__ = ["build_parser", "main_for", "scenario_main", "print_table", "TABLE_FORMATS",
@@ -70,7 +70,7 @@ def interrupted_exit(exc, what, folder=None) -> SystemExit:
     Parameters
     ----------
     exc : KeyboardInterrupt
-        The interruption (:class:`testbed.output.Terminated` carries ``signum``).
+        The interruption (:class:`testbed.interrupts.Terminated` carries ``signum``).
     what : str
         The command, for the message (``"testbed run open-loop"``).
     folder : path or None
@@ -79,8 +79,11 @@ def interrupted_exit(exc, what, folder=None) -> SystemExit:
     Returns
     -------
     SystemExit
-        With code 130 (SIGINT) or 143 (SIGTERM); raise it.
+        With code 130 (SIGINT) or 143 (SIGTERM); raise it.  Exceptions Python
+        ignores while the process exits are not printed after the line
+        (:func:`testbed.interrupts.quiet_teardown`).
     """
+    quiet_teardown()
     signum = int(getattr(exc, "signum", signal.SIGINT))
     where = f"; the files in {folder} are complete" if folder is not None else ""
     print(f"\n{what}: interrupted by {signal.Signals(signum).name}{where}", file=sys.stderr,
@@ -225,7 +228,7 @@ def main_for(module, argv=None) -> dict:
     here, the scenario's own by its ``check_args(args)`` if it has one
     (raising :class:`UsageError`, or TypeError/ValueError naming the option).
 
-    SIGTERM stops the run as SIGINT does (:func:`testbed.output.interruptible`):
+    SIGTERM stops the run as SIGINT does (:func:`testbed.interrupts.interruptible`):
     the files written so far are complete, the one being written is finished
     first; exit status 130 (SIGINT) or 143 (SIGTERM) with one line on stderr.
 
@@ -241,23 +244,20 @@ def main_for(module, argv=None) -> dict:
     parser = build_parser(module)
     args = parser.parse_args(argv)
     lo, hi = _duration_range(module)
-    try:
-        option(real, "--duration", args.duration, gt=0.0, unit="s")
-        args.duration = option(real, "--duration", args.duration, ge=lo, le=hi, unit="s")
-        option(integer, "--seed", args.seed, ge=0)
-        check_out(args.out)
-        check = getattr(module, "check_args", None)
-        if check is not None:
-            option(check, args)
-        args.out = _output_folder(module.NAME, args.out, args.force,
-                                  getattr(module, "RESUMABLE", False))
-    except UsageError as exc:
-        report_usage_error(parser, exc)
-        raise
     t0 = time.perf_counter()
     token = _TABLE.set(args.table)
+    folder = None                          # the run's folder, once made
     try:
-        with interruptible():
+        with interruptible():              # before the folder exists: no unhandled window
+            option(real, "--duration", args.duration, gt=0.0, unit="s")
+            args.duration = option(real, "--duration", args.duration, ge=lo, le=hi, unit="s")
+            option(integer, "--seed", args.seed, ge=0)
+            check_out(args.out)
+            check = getattr(module, "check_args", None)
+            if check is not None:
+                option(check, args)
+            folder = args.out = _output_folder(module.NAME, args.out, args.force,
+                                               getattr(module, "RESUMABLE", False))
             with recording(args.out, scenario=module.NAME, testbed_version=__version__):
                 summary = module.run(args)
                 summary.setdefault("scenario", module.NAME)
@@ -267,7 +267,7 @@ def main_for(module, argv=None) -> dict:
         report_usage_error(parser, exc)
         raise
     except KeyboardInterrupt as exc:
-        raise interrupted_exit(exc, parser.prog, args.out) from None
+        raise interrupted_exit(exc, parser.prog, folder) from None
     finally:
         _TABLE.reset(token)
     print(f"\nwrote {args.out}/summary.json ({summary['wall_time_s']:.1f} s wall)", file=sys.stderr)
