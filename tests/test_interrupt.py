@@ -342,3 +342,55 @@ def test_an_interrupted_exit_prints_nothing_after_its_line():
                               text=True, timeout=120)
         assert proc.returncode == status, proc.stderr
         assert proc.stderr.strip().splitlines()[-1] == last, proc.stderr
+
+
+class _FakeCluster:
+    """Stands for ``LocalCluster``: a signal arrives while it starts (which takes 1-3 s)."""
+
+    made = []
+
+    def __init__(self, **kw):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(0.05)
+        self.built, self.closed = True, False
+        _FakeCluster.made.append(self)
+
+    def close(self):
+        self.closed = True
+
+
+class _FakeClient:
+    """Stands for ``Client``: a second signal (SIGINT) arrives while it closes."""
+
+    made = []
+
+    def __init__(self, cluster):
+        self.closed = False
+        _FakeClient.made.append(self)
+
+    def submit(self, *a, **kw):
+        raise AssertionError("the signal held while the cluster started was not raised")
+
+    def close(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        self.closed = True
+
+
+def test_a_study_cluster_is_started_and_closed_whole_under_signals(tmp_path, monkeypatch):
+    import dask.distributed
+
+    from testbed.interrupts import interruptible
+    from testbed.studies.engine import run_study
+
+    monkeypatch.setattr(dask.distributed, "LocalCluster", _FakeCluster)
+    monkeypatch.setattr(dask.distributed, "Client", _FakeClient)
+    _FakeCluster.made.clear()
+    _FakeClient.made.clear()
+    spec = dict(name="tiny", plants=2, plants_per_task=1, duration=0.3, settle=0.1,
+                controllers=["pid"])
+    with pytest.raises(KeyboardInterrupt):
+        with interruptible():
+            run_study(spec, tmp_path / "study", workers=2, plots=False)
+    [cluster], [client] = _FakeCluster.made, _FakeClient.made
+    assert cluster.built and client.closed and cluster.closed

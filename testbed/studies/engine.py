@@ -32,6 +32,7 @@ import sys
 from pathlib import Path
 
 from .. import validation as V
+from ..interrupts import hold_signals
 from ..output import write_json
 from ..progress import bar as progress_bar
 from .spec import StudySpec, load_spec
@@ -230,24 +231,27 @@ def run_study(spec, out, *, workers=None, scheduler=None, retries=2, progress=No
 def _run_dask(todo, plan, spec_dict, task_fn, save, workers, scheduler, retries, fp):
     from dask.distributed import Client, LocalCluster, as_completed
 
-    cluster = None
-    if scheduler:
-        try:
-            client = Client(scheduler)
-        except OSError as exc:
-            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: "
-                                 f"{exc}") from None
-    else:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=":0", silence_logs=logging.ERROR)
-        client = Client(cluster)
+    cluster = client = None
     try:
+        with hold_signals():           # a cluster half started would be left to its workers
+            if scheduler:
+                try:
+                    client = Client(scheduler)
+                except OSError as exc:
+                    raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: "
+                                         f"{exc}") from None
+            else:
+                n = workers or os.cpu_count() or 1
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0", silence_logs=logging.ERROR)
+                client = Client(cluster)
         futures = {client.submit(task_fn, spec_dict, plan[i], key=f"testbed-{fp}-task-{i}",
                                  retries=retries, pure=False): i for i in todo}
         for fut in as_completed(futures):
             save(futures[fut], fut.result())
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        with hold_signals():           # closed whole, also under a second Ctrl-C
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
