@@ -1,30 +1,32 @@
 """SIGINT and SIGTERM stop a run: raised where they land, never lost, held during a write.
 
 Inside :func:`interruptible` (the ``testbed`` command runs every scenario
-and study in it) SIGTERM is handled as SIGINT is: it raises
-:class:`Terminated` (a :class:`KeyboardInterrupt`), so every writer's
+and study in it) SIGINT raises :class:`Interrupted` and SIGTERM
+:class:`Terminated`, both :class:`KeyboardInterrupt`, so every writer's
 cleanup runs.  Inside :func:`hold_signals` (every file write of
 :func:`testbed.output.atomic_path`) both are held until the block is done,
 then raised: an interrupted run leaves complete files only.
 
-A Python signal handler runs wherever the interpreter is, also in Python
-code that C calls back, and there its exception may be lost:
+A signal ends the block.  A Python signal handler runs wherever the
+interpreter is, also in Python code that C calls back or in a library's
+``try``, and there its exception can be lost:
 
 - *replaced*: a pybind11 argument conversion in ``mujoco``
   (``joint.damping = [...]``) clears it and raises
   ``TypeError: incompatible function arguments`` instead;
 - *ignored*: a ctypes callback (llvmlite's object cache while numba loads a
   compiled function) or a ``__del__`` prints "Exception ignored ..." and
-  carries on, so the run would finish as if no signal had come.
+  carries on;
+- *dropped*: code that catches it and carries on (a bare ``except:``, C's
+  ``hasattr``), so the run would finish as if no signal had come.
 
-So a signal received in the block stays on record: a block ending with
-another exception ends with the interruption instead (chained ``from`` that
-exception), and an interruption Python reports as ignored
-(:data:`sys.unraisablehook`) is raised again at the next
+So the interruption raised is watched (a weak reference): if it is freed
+before it leaves the block, it was lost, and it is raised again at the next
 :func:`check_interrupted` (every file write, every 1024 control periods of
-:func:`testbed.simulate`, every 1 % of :func:`testbed.simulate_batch`) or at
-the end of the block.  An interruption the block's own code catches stays
-caught.
+:func:`testbed.simulate`, every 1 % of :func:`testbed.simulate_batch`) or
+at the end of the block; a block ending with another exception after a
+signal ends with the interruption instead, chained ``from`` that exception.
+Catching the interruption inside the block therefore does not cancel it.
 """
 
 from __future__ import annotations
@@ -32,13 +34,22 @@ from __future__ import annotations
 import signal
 import sys
 import threading
+import weakref
 from contextlib import contextmanager
 
-__all__ = ["Terminated", "interruptible", "hold_signals", "check_interrupted",
+__all__ = ["Interrupted", "Terminated", "interruptible", "hold_signals", "check_interrupted",
            "quiet_teardown"]
 
 
-class Terminated(KeyboardInterrupt):
+class Interrupted(KeyboardInterrupt):
+    """SIGINT received inside :func:`interruptible` (``signum``: the signal's number)."""
+
+    def __init__(self, signum=signal.SIGINT):
+        super().__init__(f"interrupted by {signal.Signals(signum).name}")
+        self.signum = int(signum)
+
+
+class Terminated(Interrupted):
     """SIGTERM (or another termination signal) received inside :func:`interruptible`.
 
     A :class:`KeyboardInterrupt`, so that code which cleans up on Ctrl-C cleans
@@ -46,7 +57,7 @@ class Terminated(KeyboardInterrupt):
     """
 
     def __init__(self, signum=signal.SIGTERM):
-        super().__init__(f"terminated by {signal.Signals(signum).name}")
+        KeyboardInterrupt.__init__(self, f"terminated by {signal.Signals(signum).name}")
         self.signum = int(signum)
 
 
@@ -56,18 +67,34 @@ _HOLD = threading.local()          # per thread: depth of held blocks, a held si
 #: (main thread only: Python runs signal handlers there), or None
 _RECEIVED = None
 
-#: True while an interruption that Python reported as ignored waits to be raised again
+#: True while an interruption that was lost (see the module docstring) waits to be raised
 _LOST = False
+
+#: a weak reference to the interruption last raised in the running block, or None
+_WATCH = None
 
 
 def _holding() -> int:
     return getattr(_HOLD, "depth", 0)
 
 
+def _dropped(ref):
+    """The watched interruption was freed before it left its block: it was lost."""
+    global _LOST
+    if ref is _WATCH:
+        _LOST = True
+
+
+def _watched(exc):
+    global _WATCH
+    if _RECEIVED is not None:
+        _WATCH = weakref.ref(exc, _dropped)
+    return exc
+
+
 def _raise_for(signum):
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    raise Terminated(signum)
+    # no local name holds the exception: a frame in its traceback would keep it alive
+    raise _watched(Interrupted(signum) if signum == signal.SIGINT else Terminated(signum))
 
 
 def _on_signal(signum, frame):
@@ -83,8 +110,8 @@ def _on_signal(signum, frame):
 
 
 def _unraisable(previous):
-    """A :data:`sys.unraisablehook` that records an ignored interruption (and does not
-    print it: it is raised again); anything else goes to ``previous``."""
+    """A :data:`sys.unraisablehook` that records an ignored interruption and does not print
+    it (it is raised again); anything else goes to ``previous``."""
     def hook(unraisable):
         global _LOST
         if _RECEIVED is not None and isinstance(unraisable.exc_value, KeyboardInterrupt):
@@ -95,7 +122,7 @@ def _unraisable(previous):
 
 
 def check_interrupted() -> None:
-    """Raise the block's interruption if Python reported it as ignored; else nothing.
+    """Raise the block's interruption again if it was lost; else nothing.
 
     Call it where a long run can stop cleanly (between control periods,
     before a file write); it costs a global lookup.
@@ -141,13 +168,14 @@ def _drop(unraisable):
 
 @contextmanager
 def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
-    """Inside the block, SIGTERM raises :class:`Terminated` as SIGINT raises KeyboardInterrupt.
+    """Inside the block, SIGINT raises :class:`Interrupted`, SIGTERM :class:`Terminated`.
 
-    Both are held inside :func:`hold_signals` and raised once it is done; a
-    signal whose exception C code replaced or ignored still ends the block
-    with the interruption (see the module docstring).  The previous handlers
-    are restored on exit.  Outside the main thread (where Python cannot
-    install handlers) the block runs unchanged.
+    Both are :class:`KeyboardInterrupt`, held inside :func:`hold_signals`
+    and raised once it is done.  A signal ends the block with the
+    interruption, also when code inside replaced, ignored or caught it (see
+    the module docstring).  The previous handlers are restored on exit.
+    Outside the main thread (where Python cannot install handlers) the block
+    runs unchanged.
 
     Parameters
     ----------
@@ -157,27 +185,28 @@ def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
     Examples
     --------
     >>> import os, signal
-    >>> with interruptible():
-    ...     try:
+    >>> try:
+    ...     with interruptible():
     ...         os.kill(os.getpid(), signal.SIGTERM)
     ...         for _ in range(10 ** 6):
     ...             pass
-    ...     except Terminated as exc:
-    ...         print(exc.signum == signal.SIGTERM)
+    ... except Terminated as exc:
+    ...     print(exc.signum == signal.SIGTERM)
     True
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    global _RECEIVED, _LOST
-    outer = (_RECEIVED, _LOST)
-    _RECEIVED, _LOST = None, False
+    global _RECEIVED, _LOST, _WATCH
+    outer = (_RECEIVED, _LOST, _WATCH)
+    _RECEIVED, _LOST, _WATCH = None, False, None
     previous = {s: signal.signal(s, _on_signal) for s in signals}
     hook, sys.unraisablehook = sys.unraisablehook, _unraisable(sys.unraisablehook)
     try:
         yield
         check_interrupted()
     except KeyboardInterrupt:
+        _WATCH = None                  # it leaves the block: delivered
         raise
     except Exception as exc:
         if _RECEIVED is None:
@@ -190,4 +219,4 @@ def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
         sys.unraisablehook = hook
         for s, h in previous.items():
             signal.signal(s, h)
-        _RECEIVED, _LOST = outer
+        _RECEIVED, _LOST, _WATCH = outer

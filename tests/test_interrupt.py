@@ -235,13 +235,14 @@ def test_an_error_without_a_signal_passes_through_interruptible_unchanged():
         with interruptible():
             raise ValueError("plain")
     assert exc.value.__cause__ is None
-    with interruptible():                                    # a signal handled inside its block
-        with pytest.raises(Terminated):
+    with pytest.raises(Terminated):                          # a signal in one block ...
+        with interruptible():
             os.kill(os.getpid(), signal.SIGTERM)
             time.sleep(1)
-    with pytest.raises(ValueError, match="^second$"):         # ... is not the next block's
+    with pytest.raises(ValueError, match="^second$") as exc:  # ... is not the next block's
         with interruptible():
             raise ValueError("second")
+    assert exc.value.__cause__ is None
 
 
 def _ignored_signal(sig=signal.SIGTERM):
@@ -280,6 +281,53 @@ def test_an_ignored_interruption_ends_its_block_without_a_check():
         pass
 
 
+def _dropped_signal(sig=signal.SIGTERM):
+    """Code that catches the interruption and carries on (a library's bare ``except:``,
+    C's ``hasattr``): the signal is sent and the exception dropped."""
+    def drop():
+        try:
+            os.kill(os.getpid(), sig)
+            time.sleep(1)
+        except:                                             # noqa: E722 - the point
+            pass
+    return drop
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["term", "int"])
+def test_a_dropped_interruption_is_raised_at_the_next_check(sig):
+    from testbed.interrupts import check_interrupted, interruptible
+
+    after = []
+    with pytest.raises(KeyboardInterrupt) as exc:
+        with interruptible():
+            _dropped_signal(sig)()
+            after.append("dropped")
+            check_interrupted()
+            after.append("the check let it pass")
+    assert after == ["dropped"] and exc.value.signum == sig
+    with pytest.raises(KeyboardInterrupt):                  # no check: the block's end
+        with interruptible():
+            _dropped_signal(sig)()
+
+
+def test_an_interruption_on_its_way_out_is_not_raised_twice(tmp_path):
+    """Cleanup while the interruption propagates (a file written in ``finally``) runs whole:
+    the propagating interruption is alive, so it is not taken for lost."""
+    from testbed.interrupts import Terminated, interruptible
+    from testbed.output import atomic_path
+
+    with pytest.raises(Terminated) as exc:
+        with interruptible():
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(1)
+            finally:
+                with atomic_path(tmp_path / "cleanup.txt") as tmp:
+                    tmp.write_text("written")
+    assert (tmp_path / "cleanup.txt").read_text() == "written"
+    assert exc.value.__context__ is None                    # the one interruption
+
+
 class _SignalAt:
     """A P loop that triggers ``ignored`` once when its sample time reaches ``t_signal`` s and
     records the last time it was called."""
@@ -297,25 +345,27 @@ class _SignalAt:
         return 3000.0 * (ref.x - sample.x)
 
 
-def test_a_simulation_stops_within_1024_periods_of_an_ignored_interruption():
+@pytest.mark.parametrize("lose", [_ignored_signal, _dropped_signal], ids=["ignored", "dropped"])
+def test_a_simulation_stops_within_1024_periods_of_a_lost_interruption(lose):
     import testbed as tb
     from testbed.interrupts import Terminated, interruptible
 
     axis = tb.LinearStage()
     axis.reset()
-    c = _SignalAt(_ignored_signal(), 0.1)
+    c = _SignalAt(lose(), 0.1)
     with pytest.raises(Terminated):
         with interruptible():
             tb.simulate(axis, c, tb.Sine(0.02, 6.0), 3.0)
     assert 0.1 <= c.last < 0.1 + 1024e-3                   # 1 ms control period
 
 
-def test_a_batch_simulation_stops_within_1_percent_of_an_ignored_interruption():
+@pytest.mark.parametrize("lose", [_ignored_signal, _dropped_signal], ids=["ignored", "dropped"])
+def test_a_batch_simulation_stops_within_1_percent_of_a_lost_interruption(lose):
     import testbed as tb
     from testbed.interrupts import Terminated, interruptible
 
     batch = tb.AxisBatch([tb.LinearStage() for _ in range(2)])
-    cs = [_SignalAt(_ignored_signal(), 0.1), _SignalAt(lambda: None, 0.1)]
+    cs = [_SignalAt(lose(), 0.1), _SignalAt(lambda: None, 0.1)]
     with pytest.raises(Terminated):
         with interruptible():
             tb.simulate_batch(batch, cs, tb.Sine(0.02, 6.0), 3.0)
