@@ -44,8 +44,10 @@ __all__ = ["Interrupted", "Terminated", "interruptible", "hold_signals", "check_
 class Interrupted(KeyboardInterrupt):
     """SIGINT received inside :func:`interruptible` (``signum``: the signal's number)."""
 
+    _what = "interrupted"
+
     def __init__(self, signum=signal.SIGINT):
-        super().__init__(f"interrupted by {signal.Signals(signum).name}")
+        super().__init__(f"{self._what} by {signal.Signals(signum).name}")
         self.signum = int(signum)
 
 
@@ -56,9 +58,10 @@ class Terminated(Interrupted):
     up on SIGTERM too.  ``signum`` is the signal's number.
     """
 
+    _what = "terminated"
+
     def __init__(self, signum=signal.SIGTERM):
-        KeyboardInterrupt.__init__(self, f"terminated by {signal.Signals(signum).name}")
-        self.signum = int(signum)
+        super().__init__(signum)
 
 
 _HOLD = threading.local()          # per thread: depth of held blocks, a held signal
@@ -85,16 +88,14 @@ def _dropped(ref):
         _LOST = True
 
 
-def _watched(exc):
+def _interruption(signum):
+    """The exception for ``signum``, watched.  Raise it at once (``raise
+    _interruption(s)``): a local name holding it would be kept alive by the frame in its
+    traceback, and its loss would go unseen."""
     global _WATCH
-    if _RECEIVED is not None:
-        _WATCH = weakref.ref(exc, _dropped)
+    exc = Interrupted(signum) if signum == signal.SIGINT else Terminated(signum)
+    _WATCH = weakref.ref(exc, _dropped)
     return exc
-
-
-def _raise_for(signum):
-    # no local name holds the exception: a frame in its traceback would keep it alive
-    raise _watched(Interrupted(signum) if signum == signal.SIGINT else Terminated(signum))
 
 
 def _on_signal(signum, frame):
@@ -106,18 +107,15 @@ def _on_signal(signum, frame):
         if getattr(_HOLD, "pending", None) is None:
             _HOLD.pending = signum
         return
-    _raise_for(signum)
+    raise _interruption(signum)
 
 
 def _unraisable(previous):
-    """A :data:`sys.unraisablehook` that records an ignored interruption and does not print
-    it (it is raised again); anything else goes to ``previous``."""
+    """A :data:`sys.unraisablehook` that does not print an ignored interruption (it is
+    raised again: its watch sees it freed); anything else goes to ``previous``."""
     def hook(unraisable):
-        global _LOST
-        if _RECEIVED is not None and isinstance(unraisable.exc_value, KeyboardInterrupt):
-            _LOST = True
-            return
-        previous(unraisable)
+        if _RECEIVED is None or not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            previous(unraisable)
     return hook
 
 
@@ -130,7 +128,7 @@ def check_interrupted() -> None:
     global _LOST
     if _LOST and not _holding():
         _LOST = False
-        _raise_for(_RECEIVED)
+        raise _interruption(_RECEIVED)
 
 
 @contextmanager
@@ -145,7 +143,7 @@ def hold_signals():
         if not _HOLD.depth:
             pending, _HOLD.pending = getattr(_HOLD, "pending", None), None
             if pending is not None:
-                _raise_for(pending)
+                raise _interruption(pending)
 
 
 def quiet_teardown() -> None:
@@ -211,10 +209,7 @@ def interruptible(signals=(signal.SIGINT, signal.SIGTERM)):
     except Exception as exc:
         if _RECEIVED is None:
             raise
-        try:
-            _raise_for(_RECEIVED)
-        except KeyboardInterrupt as interruption:
-            raise interruption from exc
+        raise _interruption(_RECEIVED) from exc
     finally:
         sys.unraisablehook = hook
         for s, h in previous.items():

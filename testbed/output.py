@@ -13,13 +13,11 @@ files (``testbed run NAME --out DIR --force``), never anything else in the
 folder.  A folder written before manifests existed falls back to the names
 scenarios wrote then (:data:`LEGACY_OUTPUTS`).
 
-Interruption (:mod:`testbed.interrupts`).  Inside :func:`interruptible` (the
-``testbed`` command runs every scenario and study in it) SIGTERM is handled
-as SIGINT is: it raises :class:`Terminated` (a :class:`KeyboardInterrupt`),
-so every writer's cleanup runs.  While a file is being written through
-:func:`atomic_path`, a SIGINT or SIGTERM is held until the file is complete
-and in place (or its temporary removed), then raised: an interrupted run
-leaves complete files only, never a hidden temporary.
+Interruption: inside :func:`testbed.interrupts.interruptible` (the ``testbed``
+command runs every scenario and study in it) a SIGINT or SIGTERM that
+arrives while :func:`atomic_path` writes a file is held until the file is in
+place (or its temporary removed), then raised: an interrupted run leaves
+complete files only, never a hidden temporary.
 """
 
 from __future__ import annotations

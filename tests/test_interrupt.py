@@ -215,7 +215,9 @@ def test_a_signal_inside_a_mujoco_argument_conversion_is_an_interruption(sig):
 
     joint = mujoco.MjSpec().worldbody.add_body().add_joint()
     # unguarded, the conversion clears the interruption and raises its own TypeError
-    previous = signal.signal(sig, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
+    def plain(*_):
+        raise KeyboardInterrupt
+    previous = signal.signal(sig, plain)
     try:
         with pytest.raises(TypeError, match="incompatible function arguments"):
             joint.damping = [_SignalOnConversion(sig), 0.0, 0.0]
